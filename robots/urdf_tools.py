@@ -1,0 +1,44 @@
+"""Small URDF rewrites for robots taken from other packages."""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+
+from .errors import UrdfError
+
+
+def prune_subtree(urdf_text: str, joint: str) -> str:
+    """Remove ``joint``, its child link and everything below it from a URDF.
+
+    Used to cut a full humanoid down to its legs (e.g. Talos's torso).
+    """
+    root = ET.fromstring(urdf_text)
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    if joint not in joints:
+        raise UrdfError(root.get("name", "?"), f"no joint {joint!r} to prune")
+    children: dict[str, list[ET.Element]] = {}
+    for j in joints.values():
+        children.setdefault(j.find("parent").get("link"), []).append(j)
+    doomed_links: set[str] = set()
+    stack = [joints[joint]]
+    while stack:
+        j = stack.pop()
+        root.remove(j)
+        link = j.find("child").get("link")
+        doomed_links.add(link)
+        stack.extend(children.get(link, []))
+    for link in root.findall("link"):
+        if link.get("name") in doomed_links:
+            root.remove(link)
+    for tag in ("transmission", "gazebo"):
+        for el in root.findall(tag):
+            root.remove(el)
+    return ET.tostring(root, encoding="unicode")
+
+
+def resolve_packages(urdf_text: str, package_dirs: dict[str, str]) -> str:
+    """Replace ``package://NAME/`` prefixes by absolute directories."""
+    for name, directory in package_dirs.items():
+        urdf_text = urdf_text.replace(f"package://{name}/", os.path.join(directory, ""))
+    return urdf_text

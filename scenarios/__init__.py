@@ -1,0 +1,4 @@
+"""Scenarios, the way a user writes them, and the ``wbc`` command line.
+
+The top layer: depends on ``tasks``, ``wbc`` and ``robots``; nothing imports it.
+"""

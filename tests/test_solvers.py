@@ -1,0 +1,240 @@
+"""Solvers: solutions against the equations of motion and the friction pyramid, strict
+priorities on random stacks, null space vs cascade, infeasibility and the fallback."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import random_state
+from tasks import (AsConstraint, ComTask, ForceRegularizationTask, FramePositionTask, PlanarContact, PointContact, PostureTask,
+                   TorqueLimits, TorqueRegularizationTask)
+from wbc import PD, HierarchicalQP, InfeasibleError, ModelState, NullspaceSolver, Stack, WeightedQP
+from wbc.errors import FormulationError
+from wbc.solvers.qp import ProxQPWorkspace, QpsolversBackend, QuadprogBackend
+
+MU = 0.9
+
+
+def standing_stack(robot, solver_tasks=True, mu=MU, f_min=1.0):
+    state = ModelState(robot)
+    q = robot.nominal_configuration()
+    state.update(q, np.zeros(robot.nv))
+    contacts = [PlanarContact(robot, "left", mu=mu, f_min=f_min), PlanarContact(robot, "right", mu=mu, f_min=f_min)]
+    stack = Stack(robot, contacts)
+    stack.add_constraint(TorqueLimits())
+    if solver_tasks:
+        stack.add(ComTask(PD(50.0), state.com + np.array([0.02, 0.01, -0.01])), priority=1)
+        stack.add(PostureTask(PD(10.0), q[7:]), priority=2, weight=1.0)
+        stack.add(TorqueRegularizationTask(), priority=3, weight=1e-3)
+    return stack, state, contacts
+
+
+def check_physics(robot, state, contacts, solution, tol=1e-6):
+    """Recompute M, h and the corner Jacobians from Pinocchio directly and check the solution."""
+    model, data = robot.model, robot.model.createData()
+    q, v = state.q, state.v
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    h = pin.rnea(model, data, q, v, np.zeros(robot.nv))
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    generalized = np.r_[np.zeros(robot.n_base), solution.tau]
+    for contact in contacts:
+        forces = solution.force(contact.name)
+        rotation = data.oMf[contact.frame_id].rotation
+        for fid, f in zip(contact.point_frames, forces):
+            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            generalized += J.T @ f
+            local = rotation.T @ f
+            scale = MU / np.sqrt(2) if contact.inner_pyramid else contact.mu
+            assert local[2] >= contact.f_min - tol
+            assert abs(local[0]) <= scale * local[2] + tol and abs(local[1]) <= scale * local[2] + tol
+    residual = M @ solution.qdd + h - generalized
+    assert np.abs(residual).max() < tol * (1 + np.abs(generalized).max()), np.abs(residual).max()
+    assert np.all(np.abs(solution.tau) <= robot.effort_limit + tol)
+
+
+@pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP()], ids=["weighted", "cascade"])
+def test_solution_satisfies_dynamics_and_friction(huron_bent, rng, solver):
+    huron = huron_bent
+    stack, state, contacts = standing_stack(huron)
+    for _ in range(5):
+        _, v = random_state(huron, rng, v_scale=0.05)
+        state.update(huron.nominal_configuration(), v)
+        solution = solver.solve(stack.build(state))
+        assert solution.ok
+        check_physics(huron, state, contacts, solution)
+        for contact in contacts:  # rigid contact: the sole does not accelerate
+            f = state.frame(contact.frame_id)
+            assert np.allclose(f.jacobian @ solution.qdd + f.drift, 0.0, atol=1e-6)
+
+
+def test_talos_and_point_contacts(talos):
+    """Nothing is HURON-specific; point contacts work the same way."""
+    state = ModelState(talos)
+    q = talos.nominal_configuration()
+    state.update(q, np.zeros(talos.nv))
+    contacts = [PointContact(talos, f, mu=MU) for f in talos.corner_frames("left") + talos.corner_frames("right")]
+    stack = Stack(talos, contacts)
+    stack.add(ComTask(PD(30.0), state.com + np.array([0.0, 0.02, 0.0])), priority=1)
+    stack.add(PostureTask(PD(5.0), q[7:]), priority=2)
+    for contact in contacts:
+        stack.add(ForceRegularizationTask(contact.name), priority=3, weight=1e-4)
+    solution = HierarchicalQP().solve(stack.build(state))
+    check_physics(talos, state, contacts, solution)
+
+
+def _random_stack(robot, rng, levels):
+    stack, state, contacts = standing_stack(robot, solver_tasks=False)
+    frames = [robot.foot("left").sole_frame, "l_hip_roll_link" if robot.name == "huron" else "leg_left_2_link"]
+    names = list(robot.joint_names)
+    for priority in range(1, levels + 1):
+        kind = rng.integers(3)
+        if kind == 0:
+            axes = "".join(sorted(rng.choice(list("xyz"), size=rng.integers(1, 4), replace=False)))
+            task = ComTask(PD(rng.uniform(5, 50)), state.com + rng.normal(0, 0.03, 3), axes=axes, name=f"com{priority}")
+        elif kind == 1:
+            joints = list(rng.choice(names, size=rng.integers(2, 8), replace=False))
+            task = PostureTask(PD(rng.uniform(1, 30)), rng.normal(0, 0.2, len(joints)), joints=joints, name=f"posture{priority}")
+        else:
+            task = FramePositionTask("pelvis" if robot.name == "huron" else "base_link", PD(rng.uniform(5, 50)),
+                                     state.frame(robot.frame_id(frames[0])).position + rng.normal(0, 0.05, 3) + [0, 0, 1.0],
+                                     name=f"pelvis{priority}")
+        stack.add(task, priority=priority)
+    return stack, state
+
+
+def test_lower_levels_never_change_higher_residuals(huron_bent, rng):
+    huron = huron_bent
+    """Random stacks: a level's residual with all lower levels present equals its residual alone."""
+    for trial in range(6):
+        levels = int(rng.integers(2, 5))
+        stack, state = _random_stack(huron, rng, levels)
+        q, v = random_state(huron, rng, v_scale=0.3)
+        state.update(huron.nominal_configuration(), v)
+        full = HierarchicalQP().solve(stack.build(state))
+        residuals = full.residuals()
+        tasks = stack.tasks
+        for k in range(1, levels):
+            partial = Stack(huron, list(stack.contacts.values()))
+            partial.add_constraint(TorqueLimits())
+            for task, priority, weight in tasks:
+                if priority <= k:
+                    partial.add(task, priority, weight)
+            alone = HierarchicalQP().solve(partial.build(state)).residuals()
+            for task, priority, _ in tasks:
+                if priority <= k:
+                    assert residuals[task.name] == pytest.approx(alone[task.name], abs=1e-6, rel=1e-6), (trial, task.name)
+
+
+def test_nullspace_and_cascade_agree_on_equality_only_stacks(huron, rng):
+    for _ in range(4):
+        stack = Stack(huron, dynamics=False)
+        state = ModelState(huron)
+        q, v = random_state(huron, rng, v_scale=0.3)
+        state.update(q, v)
+        stack.add(ComTask(PD(20.0), state.com + rng.normal(0, 0.02, 3), axes="xz"), priority=1)
+        stack.add(FramePositionTask("l_sole", PD(10.0), rng.normal(0, 0.1, 3)), priority=2)
+        stack.add(PostureTask(PD(5.0), rng.normal(0, 0.1, huron.na)), priority=3)
+        problem = stack.build(state)
+        a = NullspaceSolver().solve(problem)
+        b = HierarchicalQP(regularization=1e-12).solve(problem)
+        for name, r in a.residuals().items():
+            assert r == pytest.approx(b.residuals()[name], abs=1e-5)
+        for level in problem.levels:  # every task quantity agrees, not only the residual norms
+            A = level.equalities.A
+            assert np.allclose(A @ a.x, A @ b.x, atol=1e-5 * (1 + np.abs(A @ a.x).max()))
+
+
+def test_nullspace_is_the_thesis_eq_50(rng):
+    """Two levels on a fixed-base robot: x = J⁺(b − ·) + (I − J⁺J) φ_N exactly (Eq. 43, 50, 54)."""
+    import robots
+
+    planar = robots.load("huron_sagittal")
+    state = ModelState(planar).update(rng.uniform(-0.3, 0.3, 3), rng.normal(0, 0.3, 3))
+    stack = Stack(planar, dynamics=False)
+    stack.add(ComTask(PD(30.0), state.com + [0.01, 0, 0], axes="x"), priority=1)
+    posture = stack.add(PostureTask(PD(4.0), np.zeros(3)), priority=2)
+    problem = stack.build(state)
+    qdd = NullspaceSolver().solve(problem).qdd
+    J = problem.levels[0].equalities.A
+    b = problem.levels[0].equalities.b
+    phi = posture.compute(state).target
+    Jp = np.linalg.pinv(J)
+    assert np.allclose(qdd, Jp @ b + (np.eye(3) - Jp @ J) @ phi, atol=1e-10)
+
+
+def test_nullspace_refuses_inequalities_unless_told(huron):
+    stack, state, _ = standing_stack(huron)
+    with pytest.raises(FormulationError, match="equality-only"):
+        NullspaceSolver().solve(stack.build(state))
+    solution = NullspaceSolver(inequalities="ignore").solve(stack.build(state))
+    assert isinstance(solution.violations(), list)
+
+
+def _hold_posture_with_weak_motors(stack, robot, state):
+    """Joints held still as a hard constraint, torque limits too weak to do it."""
+    stack.remove("torque_limits")
+    stack.add_constraint(TorqueLimits(limits=0.5))
+    stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), state.q[7:], name="hold")))
+
+
+@pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP(), HierarchicalQP(backend="proxqp")],
+                         ids=["weighted", "cascade", "cascade-proxqp"])
+def test_infeasible_names_the_constraints(huron_bent, solver):
+    stack, state, _ = standing_stack(huron_bent)
+    _hold_posture_with_weak_motors(stack, huron_bent, state)
+    with pytest.raises(InfeasibleError) as info:
+        solver.solve(stack.build(state))
+    names = [name for name, _ in info.value.violated]
+    assert any(n.startswith(("torque_limits", "hold", "dynamics")) for n in names), names
+    assert "infeasible" in str(info.value) and info.value.level == 0
+
+
+def test_conflicting_equalities_are_named(huron_bent):
+    stack, state, _ = standing_stack(huron_bent, solver_tasks=False)
+    stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), state.q[7:], name="hold")))
+    knee = huron_bent.model.joints[huron_bent.model.getJointId("l_knee")].idx_q
+    stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), [state.q[knee]], joints=["l_knee"], name="kick"),
+                                      offset=1.0))
+    with pytest.raises(InfeasibleError) as info:
+        HierarchicalQP().solve(stack.build(state))
+    assert any("kick" in n or "hold" in n for n, _ in info.value.violated)
+
+
+def test_fallback_holds_the_previous_solution(huron_bent, caplog):
+    stack, state, _ = standing_stack(huron_bent)
+    solver = WeightedQP(on_failure="previous")
+    good = solver.solve(stack.build(state))
+    _hold_posture_with_weak_motors(stack, huron_bent, state)
+    with caplog.at_level("WARNING", logger="wbc.solvers"):
+        held = solver.solve(stack.build(state))
+    assert not held.ok and isinstance(held.error, InfeasibleError)
+    assert np.array_equal(held.x, good.x)
+    assert solver.failures == 1
+    assert "holding the previous solution" in caplog.text
+
+
+def test_proxqp_workspace_is_updated_in_place(huron):
+    stack, state, _ = standing_stack(huron)
+    solver = WeightedQP()
+    for _ in range(5):
+        solver.solve(stack.build(state))
+    workspace = solver._levels[0].backend
+    assert workspace.inits == 1 and workspace.updates == 4
+
+
+@pytest.mark.parametrize("backend", ["quadprog", "daqp", "proxqp"])
+def test_qpsolvers_backends_agree(huron_bent, backend):
+    huron = huron_bent
+    import qpsolvers
+
+    if backend not in qpsolvers.available_solvers:
+        pytest.skip(f"{backend} not installed")
+    stack, state, contacts = standing_stack(huron)
+    reference = WeightedQP(regularization=1e-6).solve(stack.build(state))
+    other = WeightedQP(backend=backend, regularization=1e-6).solve(stack.build(state))
+    expected = {"proxqp": ProxQPWorkspace, "quadprog": QuadprogBackend}.get(backend, QpsolversBackend)
+    assert isinstance(WeightedQP(backend=backend)._level(0).backend, expected)
+    check_physics(huron, state, contacts, other, tol=1e-5)
+    assert np.allclose(other.qdd, reference.qdd, atol=1e-3)

@@ -1,0 +1,180 @@
+"""Jacobians and drift terms of the per-step state and of every task, against finite differences.
+
+For a quantity x(q) the Jacobian is checked by ẋ ≈ (x(q ⊕ εv) − x(q ⊖ εv)) / 2ε, and
+the drift by the second difference along q(t) = q ⊕ (t v + ½ t² a), whose
+velocity is v + t a + O(t²): ẍ(0) = J a + J̇ v.
+"""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import random_state
+from tasks import (AngularMomentumTask, CentroidalMomentumTask, ComTask, FrameOrientationTask, FramePositionTask,
+                   FrameTask, LinearMomentumTask, PostureTask)
+from wbc import PD, ModelState, Stack, StateError
+
+H = 1e-4
+
+
+def curve(model, q, v, a, t):
+    return pin.integrate(model, q, t * v + 0.5 * t * t * a)
+
+
+def second_difference(f, model, q, v, a, h=H):
+    return (f(curve(model, q, v, a, h)) - 2 * f(q) + f(curve(model, q, v, a, -h))) / h**2
+
+
+def first_difference(f, model, q, v, h=1e-6):
+    return (f(pin.integrate(model, q, h * v)) - f(pin.integrate(model, q, -h * v))) / (2 * h)
+
+
+@pytest.fixture(params=["huron", "talos"])
+def robot(request, huron, talos):
+    return {"huron": huron, "talos": talos}[request.param]
+
+
+def test_state_matches_pinocchio(robot, rng):
+    q, v = random_state(robot, rng)
+    s = ModelState(robot).update(q, v)
+    data = robot.model.createData()
+    M = pin.crba(robot.model, data, q)
+    assert np.allclose(s.M, np.triu(M) + np.triu(M, 1).T)
+    assert np.allclose(s.h, pin.rnea(robot.model, data, q, v, np.zeros(robot.nv)))
+    assert np.allclose(s.gravity, pin.computeGeneralizedGravity(robot.model, data, q))
+    assert np.allclose(s.com, pin.centerOfMass(robot.model, data, q))
+
+
+def test_frame_jacobian_and_drift(robot, rng):
+    model = robot.model
+    state = ModelState(robot)
+    for _ in range(3):
+        q, v = random_state(robot, rng)
+        a = rng.standard_normal(robot.nv)
+        for frame in (robot.foot("left").sole_frame, robot.corner_frames("right")[2]):
+            fid = robot.frame_id(frame)
+
+            def position(qq):
+                data = model.createData()
+                pin.framesForwardKinematics(model, data, qq)
+                return data.oMf[fid].translation.copy()
+
+            f = state.update(q, v).frame(fid)
+            assert np.allclose(f.jacobian[:3] @ v, first_difference(position, model, q, v), atol=1e-6)
+            assert np.allclose(f.velocity, f.jacobian @ v, atol=1e-9)
+            accel = f.jacobian[:3] @ a + f.drift[:3]
+            assert np.allclose(accel, second_difference(position, model, q, v, a), atol=2e-4 * (1 + np.abs(accel).max()))
+
+            def omega(qq, t):  # world angular velocity at q(t) with velocity v + t a
+                data = model.createData()
+                pin.forwardKinematics(model, data, qq, v + t * a)
+                pin.updateFramePlacements(model, data)
+                return pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).angular.copy()
+
+            domega = (omega(curve(model, q, v, a, H), H) - omega(curve(model, q, v, a, -H), -H)) / (2 * H)
+            assert np.allclose(f.jacobian[3:] @ a + f.drift[3:], domega, atol=1e-5 * (1 + np.abs(domega).max()))
+
+
+def test_centroidal_momentum_and_com(robot, rng):
+    model = robot.model
+    state = ModelState(robot)
+    q, v = random_state(robot, rng)
+    a = rng.standard_normal(robot.nv)
+    state.update(q, v)
+
+    def com(qq):
+        return pin.centerOfMass(model, model.createData(), qq).copy()
+
+    assert np.allclose(state.J_com @ v, first_difference(com, model, q, v), atol=1e-6)
+    assert np.allclose(state.com_velocity, state.J_com @ v)
+    acc = state.J_com @ a + state.com_drift
+    assert np.allclose(acc, second_difference(com, model, q, v, a), atol=1e-4 * (1 + np.abs(acc).max()))
+
+    def momentum(qq, t):
+        data = model.createData()
+        return pin.computeCentroidalMomentum(model, data, qq, v + t * a).vector.copy()
+
+    rate = (momentum(curve(model, q, v, a, H), H) - momentum(curve(model, q, v, a, -H), -H)) / (2 * H)
+    assert np.allclose(state.Ag @ a + state.Ag_drift, rate, atol=1e-4 * (1 + np.abs(rate).max()))
+
+
+def _task_acceleration(task, state, qdd):
+    """Σ A qdd − target = (task acceleration) − (desired); with zero gains and references, target = −drift."""
+    expr = task.compute(state)
+    return expr.terms["qdd"] @ qdd - expr.target
+
+
+ZERO = PD(0.0, 0.0)
+
+
+def test_task_jacobians_and_drifts(robot, rng):
+    """Every task, with zero gains, returns exactly its acceleration-level map A q̈ + drift."""
+    model = robot.model
+    sole = robot.foot("left").sole_frame
+    fid = robot.frame_id(sole)
+    stack = Stack(robot, dynamics=False)
+    q, v = random_state(robot, rng)
+    a = rng.standard_normal(robot.nv)
+    state = ModelState(robot).update(q, v)
+    zero_pose = pin.SE3.Identity()
+
+    def sole_position(qq):
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, qq)
+        return data.oMf[fid].translation.copy()
+
+    def com(qq):
+        return pin.centerOfMass(model, model.createData(), qq).copy()
+
+    def momentum(t):
+        return pin.computeCentroidalMomentum(model, model.createData(), curve(model, q, v, a, t), v + t * a).vector.copy()
+
+    mom_rate = (momentum(H) - momentum(-H)) / (2 * H)
+    cases = [
+        (ComTask(ZERO, np.zeros(3), axes="xz"), second_difference(com, model, q, v, a)[[0, 2]]),
+        (LinearMomentumTask(ZERO, np.zeros(3)), mom_rate[:3]),
+        (AngularMomentumTask(axes="y"), mom_rate[[4]]),
+        (CentroidalMomentumTask(["Lx", "Hy"], name="cmm"), mom_rate[[0, 4]]),
+        (FramePositionTask(sole, ZERO, components=("x", "z")), second_difference(sole_position, model, q, v, a)[[0, 2]]),
+        (PostureTask(ZERO, joints=robot.joint_names[:3]), a[6:9]),
+    ]
+    frame_task = FrameTask(sole, ZERO, zero_pose, components=("x", "y", "z", "wx", "wy", "wz"), name="pose")
+    stack.add(frame_task)
+    f = state.frame(fid)
+    cases.append((frame_task, f.jacobian @ a + f.drift))
+    orient = FrameOrientationTask(sole, ZERO)
+    stack.add(orient)
+    cases.append((orient, (f.jacobian @ a + f.drift)[3:]))
+    for task, expected in cases:
+        if task.name not in ("pose", f"orientation:{sole}"):
+            stack.add(task)
+        got = _task_acceleration(task, state, a)
+        assert np.allclose(got, expected, atol=1e-4 * (1 + np.abs(expected).max())), task.name
+
+
+def test_task_feedback_enters_the_target(huron, rng):
+    state = ModelState(huron).update(*random_state(huron, rng))
+    law = PD(25.0)
+    ref = state.com + np.array([0.02, 0.0, -0.01])
+    task = ComTask(law, ref)
+    Stack(huron, dynamics=False).add(task)
+    expr = task.compute(state)
+    desired = -25.0 * (state.com - ref) - 10.0 * state.com_velocity
+    assert np.allclose(expr.target, desired - state.com_drift)
+    lin = LinearMomentumTask(law, ref)
+    Stack(huron, dynamics=False).add(lin)
+    assert np.allclose(lin.compute(state).target, huron.mass * desired - state.Ag_drift[:3])
+
+
+def test_bad_state_is_rejected(huron):
+    state = ModelState(huron)
+    q = huron.nominal_configuration()
+    v = np.zeros(huron.nv)
+    with pytest.raises(StateError, match="non-finite"):
+        state.update(np.where(np.arange(huron.nq) == 9, np.nan, q), v)
+    with pytest.raises(StateError, match="shape"):
+        state.update(q[:-1], v)
+    with pytest.raises(StateError, match="quaternion"):
+        state.update(np.r_[q[:3], 0, 0, 0, 2.0, q[7:]], v)
+    with pytest.raises(StateError, match="non-finite"):
+        state.update(q, np.full(huron.nv, np.inf))

@@ -1,0 +1,225 @@
+"""Strict priorities as a cascade of QPs, and the weighted QP as its one-level case.
+
+Level k solves, over x and slacks w_k of its inequality tasks,
+
+    min  Σ w_i ‖A_i x − b_i‖² + ‖w_k‖² + ε‖x − x*_{k−1}‖²
+    s.t. hard constraints,
+         A_j x = A_j x*_j              for every higher level j (its optimum),
+         l_j + w*_j ≤ C_j x ≤ u_j + w*_j  for every higher level j,
+         l_k ≤ C_k x − w_k ≤ u_k.
+
+The least-squares objective is strictly convex in (A_k x, w_k), so the level's
+optimal task values are unique and pinning them is exact: no lower level can
+change a higher level's residual (OpenSoT's iHQP, Kanoun et al. 2011). Each
+level keeps its own persistent ProxQP workspace across control steps.
+
+ε is relative to the level objective's scale (default 1e-10): it makes each
+level strictly convex, keeps its solution bounded where the tasks leave
+freedom, and biases the tasks by a negligible amount. Because every level
+carries the same ε whether or not lower levels exist, a level's solution does
+not depend on the levels below it. The weighted QP regularises ε‖x‖².
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InfeasibleError, SolverError
+from ..formulation import Problem, Rows
+from .base import Solution, Solver
+from .qp import make_backend
+
+
+def _stack(rows: list[Rows], n: int) -> Rows:
+    rows = [r for r in rows if r.rows]
+    if not rows:
+        return Rows.empty(n)
+    return Rows(
+        np.vstack([r.A for r in rows]),
+        np.concatenate([r.lower for r in rows]),
+        np.concatenate([r.upper for r in rows]),
+        [name for r in rows for name in r.names],
+        weights=np.concatenate([r.weights if r.weights is not None else np.ones(r.rows) for r in rows]),
+    )
+
+
+#: Slack on each inequality row, per unit of row norm and of ‖x*‖∞; far below
+#: the tolerance the final solution is checked against.
+FEASIBILITY_SLACK = 1e-9
+
+
+def _row_norms(M: np.ndarray) -> np.ndarray:
+    norms = np.sqrt(np.einsum("ij,ij->i", M, M))
+    norms[norms < 1e-12] = 1.0
+    return norms
+
+
+class LevelQP:
+    """Builds and solves one level's QP on a back end."""
+
+    def __init__(self, backend: str, eps_abs: float) -> None:
+        self.backend = make_backend(backend, eps_abs)
+
+    def solve(self, n: int, objective: Rows, soft: Rows, eq: Rows, ineq: Rows, regularization: float):
+        ms = soft.rows
+        nz = n + ms
+        H = np.zeros((nz, nz))
+        g = np.zeros(nz)
+        if objective.rows:
+            WA = objective.A * objective.weights[:, None]
+            H[:n, :n] = objective.A.T @ WA
+            g[:n] = -WA.T @ objective.lower
+        if ms:
+            H[np.arange(n, nz), np.arange(n, nz)] = soft.weights
+        A = np.zeros((eq.rows, nz))
+        A[:, :n] = eq.A
+        C = np.zeros((ineq.rows + ms, nz))
+        C[: ineq.rows, :n] = ineq.A
+        C[ineq.rows :, :n] = soft.A
+        C[ineq.rows :, n:] = -np.eye(ms)
+        l = np.concatenate([ineq.lower, soft.lower])
+        u = np.concatenate([ineq.upper, soft.upper])
+        # ProxQP 0.8 misreports tiny-scale or badly scaled problems as primal
+        # infeasible; unit-norm rows and a unit-scale objective avoid it and
+        # change no minimiser.
+        scale = 1.0 / max(float(np.abs(H).max()), 1e-12)
+        H[np.diag_indices(n)] += regularization / scale  # relative to the objective's scale
+        eq_norm = _row_norms(A)
+        in_norm = _row_norms(C)
+        result = self.backend.solve(H * scale, g * scale, A / eq_norm[:, None], eq.lower / eq_norm,
+                                    C / in_norm[:, None], l / in_norm, u / in_norm)
+        return result, result.z[:n], result.z[n:]
+
+
+def affine_nullspace(A: np.ndarray, b: np.ndarray, rcond: float) -> tuple[np.ndarray, np.ndarray]:
+    """Least-norm solution of A x = b and an orthonormal basis of null(A), by SVD."""
+    n = A.shape[1]
+    if A.shape[0] == 0:
+        return np.zeros(n), np.eye(n)
+    U, sigma, Vt = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.sum(sigma > rcond * max(sigma[0], 1.0))) if sigma.size else 0
+    x = Vt[:rank].T @ ((U[:, :rank].T @ b) / sigma[:rank])
+    return x, Vt[rank:].T
+
+
+class HierarchicalQP(Solver):
+    """Strict priorities over any number of levels, inequalities allowed at each.
+
+    Equalities are never handed to the QP back end: the hard equalities and,
+    after each level, the pinned task values are eliminated by a null-space
+    basis (SVD, rank cut-off ``rcond``), so each level is a QP in the remaining
+    freedom z (x = x* + Z z) with inequalities only, and z = 0 is feasible.
+    Redundant or dependent rows therefore cost nothing and cannot make a level
+    look infeasible.
+
+    The default back end is quadprog (dual active set): on pinned levels the
+    optimum sits on many active, nearly degenerate rows, where ProxQP 0.8
+    reports PRIMAL_INFEASIBLE although z = 0 is feasible (seen on HURON
+    standing stacks; ``backend="proxqp"`` remains selectable).
+
+    Args:
+        backend: ``"quadprog"``, ``"proxqp"`` (persistent dense workspaces,
+            warm-started) or a qpsolvers solver name.
+        regularization: ε, relative to each level objective's scale.
+        eps_abs: back-end accuracy (ProxQP).
+        rcond: relative singular-value cut-off of the null-space bases.
+        on_failure, tolerance: see :class:`~wbc.solvers.base.Solver`.
+    """
+
+    def __init__(self, backend: str = "quadprog", regularization: float = 1e-10, eps_abs: float = 1e-9,
+                 rcond: float = 1e-9, on_failure: str = "raise", tolerance: float = 1e-6) -> None:
+        super().__init__(on_failure, tolerance)
+        self.backend = backend
+        self.regularization = regularization
+        self.eps_abs = eps_abs
+        self.rcond = rcond
+        self._levels: list[LevelQP] = []
+
+    def _level(self, k: int) -> LevelQP:
+        while len(self._levels) <= k:
+            self._levels.append(LevelQP(self.backend, self.eps_abs))
+        return self._levels[k]
+
+    def _solve(self, problem: Problem) -> Solution:
+        n = problem.n
+        x, Z = affine_nullspace(problem.equalities.A, problem.equalities.lower, self.rcond)
+        status, iterations = [], []
+        self._check_hard(problem, x, ["equalities"], 0, inequalities=False)
+        ineq = problem.inequalities
+        stages = [(lvl.priority, lvl.equalities, lvl.inequalities) for lvl in problem.levels]
+        stages = stages or [(0, Rows.empty(n), Rows.empty(n))]
+        for k, (priority, objective, soft) in enumerate(stages):
+            last = k + 1 == len(stages)
+            nz = Z.shape[1]
+            if nz == 0:  # no freedom left: the higher levels decided everything
+                status.append("no freedom")
+                iterations.append(0)
+                continue
+
+            def reduced(rows: Rows, drop_fixed: bool = False) -> Rows:  # the rows in terms of z, x = x* + Z z
+                # drop_fixed: an inequality set; from the second level on x* is feasible, so rows z
+                # cannot move are dropped and round-off may not make z = 0 infeasible.
+                AZ = rows.A @ Z
+                Ax = rows.A @ x
+                if drop_fixed and k > 0:
+                    full = np.linalg.norm(rows.A, axis=1)
+                    keep = np.linalg.norm(AZ, axis=1) > self.rcond * full
+                    slack = FEASIBILITY_SLACK * full[keep] * (1.0 + np.abs(x).max())
+                    lower = np.minimum((rows.lower - Ax)[keep], 0.0) - slack
+                    upper = np.maximum((rows.upper - Ax)[keep], 0.0) + slack
+                    return Rows(AZ[keep], lower, upper, [r for r, k in zip(rows.names, keep) if k])
+                return Rows(AZ, rows.lower - Ax, rows.upper - Ax, rows.names, weights=rows.weights)
+
+            result, z, w = self._level(k).solve(nz, reduced(objective), reduced(soft), Rows.empty(nz),
+                                                reduced(ineq, True), self.regularization)
+            status.append(result.status)
+            iterations.append(result.iterations)
+            candidate = x + Z @ z
+            if not result.solved or not np.all(np.isfinite(candidate)):
+                self._raise_failure(problem, ineq, candidate, status, priority)
+            x = candidate
+            if last:
+                continue
+            ineq = _stack([ineq, Rows(soft.A, soft.lower + w, soft.upper + w, [f"fixed:{r}" for r in soft.names])], n)
+            if objective.rows:
+                _, N = affine_nullspace(objective.A @ Z, np.zeros(objective.rows), self.rcond)
+                Z = Z @ N
+        self._check_hard(problem, x, status, 0)
+        return Solution(x, problem.layout, problem, True, status, iterations)
+
+    def _raise_failure(self, problem, ineq, x, status, priority) -> None:
+        if not np.all(np.isfinite(x)):
+            raise SolverError(f"back end returned a non-finite solution at priority {priority} [{','.join(status)}]")
+        fixed = Problem(problem.layout, problem.equalities, ineq, [])
+        violated = fixed.violations(x, self.tolerance * (1.0 + float(np.max(np.abs(x), initial=0.0))))
+        if violated:
+            hard_only = all(not name.startswith("fixed:") for name, _ in violated)
+            raise InfeasibleError(violated, 0 if hard_only else priority, ",".join(status))
+        raise SolverError(f"back end did not converge at priority {priority} [{','.join(status)}]")
+
+
+class WeightedQP(HierarchicalQP):
+    """One weighted QP: every task of every priority in one objective, by weight.
+
+    Args: as :class:`HierarchicalQP`, but the back end defaults to ``"proxqp"``.
+
+    Priorities are ignored (give relative importance through weights); hard
+    constraints stay hard. With ``backend="proxqp"`` a single ProxQP workspace
+    is updated in place and warm-started each control step.
+    """
+
+    def __init__(self, backend: str = "proxqp", regularization: float = 1e-10, eps_abs: float = 1e-9,
+                 on_failure: str = "raise", tolerance: float = 1e-6) -> None:
+        super().__init__(backend, regularization, eps_abs, on_failure=on_failure, tolerance=tolerance)
+
+    def _solve(self, problem: Problem) -> Solution:
+        n = problem.n
+        objective = _stack([lvl.equalities for lvl in problem.levels], n)
+        soft = _stack([lvl.inequalities for lvl in problem.levels], n)
+        result, x, _ = self._level(0).solve(n, objective, soft, problem.equalities, problem.inequalities,
+                                            self.regularization)
+        status = [result.status]
+        if not result.solved or not np.all(np.isfinite(x)):
+            self._raise_failure(problem, problem.inequalities, x, status, 1)
+        self._check_hard(problem, x, status, 0)
+        return Solution(x, problem.layout, problem, True, status, [result.iterations])

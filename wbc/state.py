@@ -1,0 +1,140 @@
+"""The per-step model state: every Pinocchio quantity tasks need, computed once.
+
+:meth:`ModelState.update` runs the Pinocchio algorithms once per control step;
+tasks and constraints then only read attributes. Frame quantities are computed
+on first request in a step and cached until the next update, so a stack pays
+only for the frames it uses.
+
+Conventions:
+    * ``q`` is Pinocchio's configuration (free-flyer quaternion x, y, z, w) and
+      ``v`` its velocity (free-flyer twist in the base frame).
+    * Frame Jacobians, velocities and drifts are in ``LOCAL_WORLD_ALIGNED``:
+      origin at the frame, axes of the world.
+    * Drifts are classical accelerations at zero joint acceleration:
+      ``a_frame = J qdd + drift`` (the ``J̇ q̇`` term of thesis Eq. 36 and 49).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from robots import Robot
+
+from .errors import StateError
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass
+class FrameState:
+    """A frame's placement, Jacobian (6 x nv), twist and drift (LWA, linear first)."""
+
+    placement: pin.SE3
+    jacobian: np.ndarray
+    velocity: np.ndarray
+    drift: np.ndarray
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.placement.translation
+
+    @property
+    def rotation(self) -> np.ndarray:
+        return self.placement.rotation
+
+
+class ModelState:
+    """Per-step dynamics and kinematics of a robot.
+
+    Attributes (valid after :meth:`update`):
+        q, v: configuration and velocity.
+        M: joint-space mass matrix (nv x nv), symmetric.
+        h: nonlinear effects C(q, v) v + g(q) (nv,).
+        Ag: centroidal momentum matrix (6 x nv), linear rows first.
+        Ag_drift: Ȧg v (6,), so that the momentum rate is ``Ag qdd + Ag_drift``.
+        momentum: centroidal momentum hg = Ag v (6,): [L, H].
+        com, com_velocity: CoM position and velocity (3,).
+        J_com: CoM Jacobian (3 x nv); com_drift: CoM acceleration at qdd = 0 (3,).
+        mass: total mass [kg].
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.mass = robot.mass
+        self.nq, self.nv, self.na = robot.nq, robot.nv, robot.na
+        self.gravity_vector = np.array(self.model.gravity.linear)
+        self._zero_v = np.zeros(self.nv)
+        self._lower = np.tril_indices(self.nv, -1)
+        self._frames: dict[int, FrameState] = {}
+        self._gravity: np.ndarray | None = None
+        self.step = 0
+        self.q = pin.neutral(self.model)
+        self.v = np.zeros(self.nv)
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> "ModelState":
+        """Compute every per-step quantity at (q, v). Raises :class:`StateError` on bad input."""
+        q, v = self._checked(q, v)
+        model, data = self.model, self.data
+        # Order matters: the momentum-rate pass at qdd = 0 leaves data.v and
+        # data.a holding the twists and drift accelerations read by frame().
+        self.Ag_drift = pin.computeCentroidalMomentumTimeVariation(model, data, q, v, self._zero_v).vector.copy()
+        pin.computeJointJacobians(model, data, q)
+        M = pin.crba(model, data, q)
+        M[self._lower] = M.T[self._lower]  # crba fills the upper triangle only
+        self.M = M.copy()
+        self.h = pin.nonLinearEffects(model, data, q, v).copy()
+        self.Ag = pin.ccrba(model, data, q, v).copy()
+        self.momentum = data.hg.vector.copy()
+        self.com = data.com[0].copy()
+        self.com_velocity = self.momentum[:3] / self.mass
+        self.J_com = self.Ag[:3] / self.mass
+        self.com_drift = self.Ag_drift[:3] / self.mass
+        self.q, self.v = q, v
+        self._frames.clear()
+        self._gravity = None
+        self.step += 1
+        return self
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Generalized gravity g(q) (nv,), computed on first use in a step."""
+        if self._gravity is None:
+            self._gravity = pin.computeGeneralizedGravity(self.model, self.data, self.q).copy()
+        return self._gravity
+
+    def frame(self, name_or_id: str | int) -> FrameState:
+        """Placement, Jacobian, twist and drift of a frame (cached for this step)."""
+        fid = self.robot.frame_id(name_or_id) if isinstance(name_or_id, str) else name_or_id
+        cached = self._frames.get(fid)
+        if cached is not None:
+            return cached
+        model, data = self.model, self.data
+        placement = pin.updateFramePlacement(model, data, fid).copy()
+        jacobian = pin.getFrameJacobian(model, data, fid, LWA)
+        velocity = pin.getFrameVelocity(model, data, fid, LWA).vector
+        drift = pin.getFrameClassicalAcceleration(model, data, fid, LWA).vector
+        state = FrameState(placement, jacobian, velocity, drift)
+        self._frames[fid] = state
+        return state
+
+    def _checked(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if q.shape != (self.nq,):
+            raise StateError(f"q has shape {q.shape}, {self.robot.name} needs ({self.nq},)")
+        if v.shape != (self.nv,):
+            raise StateError(f"v has shape {v.shape}, {self.robot.name} needs ({self.nv},)")
+        if not np.all(np.isfinite(q)):
+            raise StateError(f"q has non-finite entries at {np.flatnonzero(~np.isfinite(q)).tolist()}")
+        if not np.all(np.isfinite(v)):
+            raise StateError(f"v has non-finite entries at {np.flatnonzero(~np.isfinite(v)).tolist()}")
+        if self.robot.floating_base:
+            norm = np.linalg.norm(q[3:7])
+            if abs(norm - 1.0) > 1e-3:
+                raise StateError(f"base quaternion (x, y, z, w) = {q[3:7]} has norm {norm:.6f}, expected 1")
+        return q, v
