@@ -28,6 +28,7 @@ from ..errors import InfeasibleError, SolverError
 from ..formulation import Problem, Rows
 from .base import Solution, Solver
 from .qp import make_backend
+from .reduction import TorqueElimination
 
 
 def _stack(rows: list[Rows], n: int) -> Rows:
@@ -123,12 +124,17 @@ class HierarchicalQP(Solver):
         regularization: ε, relative to each level objective's scale.
         eps_abs: back-end accuracy (ProxQP).
         rcond: relative singular-value cut-off of the null-space bases.
+        eliminate_torques: substitute τ from the equations of motion before
+            solving (:mod:`wbc.solvers.reduction`); τ is recovered exactly.
         on_failure, tolerance: see :class:`~wbc.solvers.base.Solver`.
     """
 
     def __init__(self, backend: str = "quadprog", regularization: float = 1e-10, eps_abs: float = 1e-9,
-                 rcond: float = 1e-9, on_failure: str = "raise", tolerance: float = 1e-6) -> None:
+                 rcond: float = 1e-9, eliminate_torques: bool = True, on_failure: str = "raise",
+                 tolerance: float = 1e-6) -> None:
         super().__init__(on_failure, tolerance)
+        self.eliminate_torques = eliminate_torques
+        self._reduction = TorqueElimination()
         self.backend = backend
         self.regularization = regularization
         self.eps_abs = eps_abs
@@ -141,6 +147,16 @@ class HierarchicalQP(Solver):
         return self._levels[k]
 
     def _solve(self, problem: Problem) -> Solution:
+        reduced = self._reduction.reduce(problem) if self.eliminate_torques else None
+        if reduced is not None:
+            x, status, iterations = self._cascade(reduced)
+            x = self._reduction.expand(x)
+        else:
+            x, status, iterations = self._cascade(problem)
+        self._check_hard(problem, x, status, 0)
+        return Solution(x, problem.layout, problem, True, status, iterations)
+
+    def _cascade(self, problem: Problem) -> tuple[np.ndarray, list[str], list[int]]:
         n = problem.n
         x, Z = affine_nullspace(problem.equalities.A, problem.equalities.lower, self.rcond)
         status, iterations = [], []
@@ -184,8 +200,7 @@ class HierarchicalQP(Solver):
             if objective.rows:
                 _, N = affine_nullspace(objective.A @ Z, np.zeros(objective.rows), self.rcond)
                 Z = Z @ N
-        self._check_hard(problem, x, status, 0)
-        return Solution(x, problem.layout, problem, True, status, iterations)
+        return x, status, iterations
 
     def _raise_failure(self, problem, ineq, x, status, priority) -> None:
         if not np.all(np.isfinite(x)):
@@ -209,10 +224,11 @@ class WeightedQP(HierarchicalQP):
     """
 
     def __init__(self, backend: str = "proxqp", regularization: float = 1e-10, eps_abs: float = 1e-9,
-                 on_failure: str = "raise", tolerance: float = 1e-6) -> None:
-        super().__init__(backend, regularization, eps_abs, on_failure=on_failure, tolerance=tolerance)
+                 eliminate_torques: bool = True, on_failure: str = "raise", tolerance: float = 1e-6) -> None:
+        super().__init__(backend, regularization, eps_abs, eliminate_torques=eliminate_torques,
+                         on_failure=on_failure, tolerance=tolerance)
 
-    def _solve(self, problem: Problem) -> Solution:
+    def _cascade(self, problem: Problem) -> tuple[np.ndarray, list[str], list[int]]:
         n = problem.n
         objective = _stack([lvl.equalities for lvl in problem.levels], n)
         soft = _stack([lvl.inequalities for lvl in problem.levels], n)
@@ -221,5 +237,4 @@ class WeightedQP(HierarchicalQP):
         status = [result.status]
         if not result.solved or not np.all(np.isfinite(x)):
             self._raise_failure(problem, problem.inequalities, x, status, 1)
-        self._check_hard(problem, x, status, 0)
-        return Solution(x, problem.layout, problem, True, status, [result.iterations])
+        return x, status, [result.iterations]
