@@ -28,19 +28,20 @@ class FrictionPyramid(Constraint):
         self.mu_facet = contact.mu / np.sqrt(2.0) if inner else contact.mu
         k = len(contact.point_frames)
         self.row_names = [f"p{i}.{row}" for i in range(k) for row in ("+t1", "-t1", "+t2", "-t2", "fn>=fmin")]
+        mu = self.mu_facet
+        # rows in the contact frame (t1, t2, n): ±t1 − μ'n, ±t2 − μ'n, n
+        self._local = np.array([[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu], [0, 0, 1.0]])
         self._lower = np.tile([-np.inf] * 4 + [contact.f_min], k)
         self._upper = np.tile([0.0] * 4 + [np.inf], k)
         self._rows = np.zeros((5 * k, 3 * k))
+        blocks = self._rows.reshape(k, 5, k, 3)  # a view: blocks[i, :, j, :] is point i's rows, point j's columns
+        s0, s1, s2, s3 = blocks.strides
+        self._diagonal = np.lib.stride_tricks.as_strided(blocks, (k, 5, 3), (s0 + s2, s1, s3))
 
     def facets(self, rotation: np.ndarray) -> np.ndarray:
-        """The 5 x 3 rows of one point's pyramid for a contact frame rotation."""
-        t1, t2, n = rotation[:, 0], rotation[:, 1], rotation[:, 2]
-        mu = self.mu_facet
-        return np.array([t1 - mu * n, -t1 - mu * n, t2 - mu * n, -t2 - mu * n, n])
+        """The 5 x 3 rows of one point's pyramid, world axes, for a contact frame rotation."""
+        return self._local @ rotation.T
 
     def compute(self, state: ModelState) -> Inequality:
-        block = self.facets(self.contact.normal_rotation(state))
-        rows = self._rows
-        for i in range(len(self.contact.point_frames)):
-            rows[5 * i : 5 * i + 5, 3 * i : 3 * i + 3] = block
-        return Inequality({self.contact.block: rows}, self._lower, self._upper, self.row_names)
+        self._diagonal[...] = self.facets(self.contact.normal_rotation(state))  # same block for every point
+        return Inequality({self.contact.block: self._rows}, self._lower, self._upper, self.row_names)

@@ -55,12 +55,6 @@ class VariableLayout:
         return f"VariableLayout({inner})"
 
 
-def _check_terms(terms: Mapping[str, np.ndarray], rows: int, what: str) -> None:
-    for block, matrix in terms.items():
-        if matrix.ndim != 2 or matrix.shape[0] != rows:
-            raise DimensionError(f"{what}: block {block!r} has shape {matrix.shape}, expected ({rows}, ·)")
-
-
 @dataclass
 class Affine:
     """``Σ_b terms[b] @ x_b`` to be made equal to ``target`` (one name per row).
@@ -77,7 +71,6 @@ class Affine:
         rows = len(self.names)
         if self.target.shape != (rows,):
             raise DimensionError(f"target has shape {self.target.shape} for {rows} named rows")
-        _check_terms(self.terms, rows, "affine expression")
 
     @property
     def rows(self) -> int:
@@ -105,7 +98,6 @@ class Inequality:
             raise DimensionError(
                 f"bounds have shapes {self.lower.shape}, {self.upper.shape} for {rows} named rows"
             )
-        _check_terms(self.terms, rows, "inequality")
 
     @property
     def rows(self) -> int:
@@ -113,11 +105,15 @@ class Inequality:
 
 
 def place(out: np.ndarray, terms: Mapping[str, np.ndarray], layout: VariableLayout) -> None:
-    """Write each block matrix into its columns of ``out`` (rows already sliced)."""
+    """Write each block matrix into its columns of ``out`` (rows already sliced).
+
+    Raises :class:`DimensionError` when a block's shape does not match its rows and columns.
+    """
     for block, matrix in terms.items():
         cols = layout.slice(block)
-        if matrix.shape[1] != cols.stop - cols.start:
+        if matrix.shape != (out.shape[0], cols.stop - cols.start):
             raise DimensionError(
-                f"block {block!r} has {matrix.shape[1]} columns, the layout gives it {cols.stop - cols.start}"
+                f"block {block!r} has shape {getattr(matrix, 'shape', None)}, expected "
+                f"({out.shape[0]}, {cols.stop - cols.start}) from the rows and the layout"
             )
         out[:, cols] = matrix

@@ -61,16 +61,29 @@ class Level:
 
 @dataclass
 class Problem:
-    """A built control-step problem. Solvers read it; users inspect it."""
+    """A built control-step problem. Solvers read it; users inspect it.
+
+    ``objective`` and ``soft`` stack the task rows of every level (highest
+    priority first); each level's rows are views into them.
+    """
 
     layout: VariableLayout
     equalities: Rows
     inequalities: Rows
     levels: list[Level]
+    objective: Rows | None = None
+    soft: Rows | None = None
 
     @property
     def n(self) -> int:
         return self.layout.size
+
+    def stacked(self) -> tuple[Rows, Rows]:
+        """All levels' equality and inequality task rows, stacked."""
+        if self.objective is None or self.soft is None:
+            n = self.layout.size
+            return stack_rows([lvl.equalities for lvl in self.levels], n), stack_rows([lvl.inequalities for lvl in self.levels], n)
+        return self.objective, self.soft
 
     def residuals(self, x: np.ndarray) -> dict[str, float]:
         """Norm of each task's residual at x (inequality tasks: norm of violation)."""
@@ -89,11 +102,26 @@ class Problem:
     def violations(self, x: np.ndarray, tol: float = 1e-6, inequalities: bool = True) -> list[tuple[str, float]]:
         """Hard-constraint rows violated by more than ``tol`` at x, worst first."""
         eq = np.abs(self.equalities.A @ x - self.equalities.lower)
-        found = [(n, float(a)) for n, a in zip(self.equalities.names, eq) if a > tol]
-        if inequalities:
-            ineq = _violation(self.inequalities, x)
-            found += [(n, float(a)) for n, a in zip(self.inequalities.names, ineq) if a > tol]
+        ineq = _violation(self.inequalities, x) if inequalities else np.zeros(0)
+        if max(eq.max(initial=0.0), ineq.max(initial=0.0)) <= tol:
+            return []
+        found = [(self.equalities.names[i], float(eq[i])) for i in np.flatnonzero(eq > tol)]
+        found += [(self.inequalities.names[i], float(ineq[i])) for i in np.flatnonzero(ineq > tol)]
         return sorted(found, key=lambda item: -item[1])
+
+
+def stack_rows(rows: list[Rows], n: int) -> Rows:
+    """Rows stacked into one block (owners dropped)."""
+    rows = [r for r in rows if r.rows]
+    if not rows:
+        return Rows.empty(n)
+    return Rows(
+        np.vstack([r.A for r in rows]),
+        np.concatenate([r.lower for r in rows]),
+        np.concatenate([r.upper for r in rows]),
+        [name for r in rows for name in r.names],
+        weights=np.concatenate([r.weights if r.weights is not None else np.ones(r.rows) for r in rows]),
+    )
 
 
 def _violation(rows: Rows, x: np.ndarray) -> np.ndarray:
@@ -119,12 +147,13 @@ class _Assembler:
         self._rows: Rows | None = None
 
     def assemble(self, exprs: Sequence[tuple[Term, float, Affine | Inequality]], equality: bool) -> Rows:
-        key = tuple((id(t), e.rows) for t, _, e in exprs)
+        # Same terms, row counts and blocks as last step: the zero pattern is the
+        # same, so only the blocks are rewritten.
+        key = tuple((id(t), e.rows, tuple(e.terms)) for t, _, e in exprs)
         if key != self._key:
             self._allocate(exprs)
             self._key = key
         rows = self._rows
-        rows.A[:] = 0.0
         for (term, weight, expr), (_, s) in zip(exprs, rows.owners):
             place(rows.A[s], expr.terms, self.layout)
             if equality:
@@ -146,6 +175,17 @@ class _Assembler:
             rows.weights[s] = weight
             start += expr.rows
         self._rows = rows
+
+
+def _level_view(rows: Rows, priority_of: dict[int, int], priority: int) -> Rows:
+    """The rows of one priority level, as views (levels are contiguous, in priority order)."""
+    mine = [(t, s) for t, s in rows.owners if priority_of[id(t)] == priority]
+    if not mine:
+        return Rows.empty(rows.A.shape[1])
+    start, stop = mine[0][1].start, mine[-1][1].stop
+    owners = [(t, slice(s.start - start, s.stop - start)) for t, s in mine]
+    return Rows(rows.A[start:stop], rows.lower[start:stop], rows.upper[start:stop], rows.names[start:stop], owners,
+                rows.weights[start:stop])
 
 
 class Stack:
@@ -182,7 +222,7 @@ class Stack:
             for constraint in contact.constraints():
                 self.add_constraint(constraint)
         self._hard = (_Assembler(self.layout), _Assembler(self.layout))
-        self._levels: dict[int, tuple[_Assembler, _Assembler]] = {}
+        self._objective = (_Assembler(self.layout), _Assembler(self.layout))
 
     def add(self, task: Task, priority: int = 1, weight: float = 1.0) -> Task:
         """Add a task at ``priority`` (1 is the highest) with a weight within its level."""
@@ -231,12 +271,14 @@ class Stack:
         if state.robot is not self.robot:
             raise FormulationError("the state belongs to another robot than this stack")
         hard_eq, hard_ineq = _evaluate([(c, 1.0) for c in self.constraints], state)
-        levels = []
-        for priority in self.priorities:
-            eq, ineq = _evaluate([(t, w) for t, p, w in self._tasks if p == priority], state)
-            eq_rows, ineq_rows = self._levels.setdefault(priority, (_Assembler(self.layout), _Assembler(self.layout)))
-            levels.append(Level(priority, eq_rows.assemble(eq, True), ineq_rows.assemble(ineq, False)))
-        return Problem(self.layout, self._hard[0].assemble(hard_eq, True), self._hard[1].assemble(hard_ineq, False), levels)
+        ordered = sorted(self._tasks, key=lambda entry: entry[1])  # stable: insertion order within a level
+        eq, ineq = _evaluate([(t, w) for t, _, w in ordered], state)
+        objective = self._objective[0].assemble(eq, True)
+        soft = self._objective[1].assemble(ineq, False)
+        priority_of = {id(t): p for t, p, _ in self._tasks}
+        levels = [Level(p, _level_view(objective, priority_of, p), _level_view(soft, priority_of, p)) for p in self.priorities]
+        hard = (self._hard[0].assemble(hard_eq, True), self._hard[1].assemble(hard_ineq, False))
+        return Problem(self.layout, hard[0], hard[1], levels, objective, soft)
 
     def _register(self, term: Term) -> None:
         if term.name in self._names:

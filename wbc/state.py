@@ -71,6 +71,7 @@ class ModelState:
         self._zero_v = np.zeros(self.nv)
         self._lower = np.tril_indices(self.nv, -1)
         self._frames: dict[int, FrameState] = {}
+        self._jacobians: dict[int, np.ndarray] = {}
         self._gravity: np.ndarray | None = None
         self.step = 0
         self.q = pin.neutral(self.model)
@@ -96,6 +97,7 @@ class ModelState:
         self.com_drift = self.Ag_drift[:3] / self.mass
         self.q, self.v = q, v
         self._frames.clear()
+        self._jacobians.clear()
         self._gravity = None
         self.step += 1
         return self
@@ -115,12 +117,20 @@ class ModelState:
             return cached
         model, data = self.model, self.data
         placement = pin.updateFramePlacement(model, data, fid).copy()
-        jacobian = pin.getFrameJacobian(model, data, fid, LWA)
+        jacobian = self.frame_jacobian(fid)
         velocity = pin.getFrameVelocity(model, data, fid, LWA).vector
         drift = pin.getFrameClassicalAcceleration(model, data, fid, LWA).vector
         state = FrameState(placement, jacobian, velocity, drift)
         self._frames[fid] = state
         return state
+
+    def frame_jacobian(self, fid: int) -> np.ndarray:
+        """A frame's LWA Jacobian alone (cached for this step): cheaper than :meth:`frame`."""
+        jacobian = self._jacobians.get(fid)
+        if jacobian is None:
+            jacobian = pin.getFrameJacobian(self.model, self.data, fid, LWA)
+            self._jacobians[fid] = jacobian
+        return jacobian
 
     def _checked(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q = np.asarray(q, dtype=float)

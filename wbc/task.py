@@ -72,7 +72,7 @@ class Contact(ABC):
 
     def force_jacobian(self, state: ModelState) -> np.ndarray:
         """Stacked linear Jacobians of the points (3k x nv): generalized force = Jᵀ f."""
-        return np.vstack([state.frame(fid).jacobian[:3] for fid in self.point_frames])
+        return np.vstack([state.frame_jacobian(fid)[:3] for fid in self.point_frames])
 
     def point_positions(self, state: ModelState) -> np.ndarray:
         """World positions of the contact points (k x 3)."""

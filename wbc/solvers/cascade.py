@@ -25,23 +25,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InfeasibleError, SolverError
-from ..formulation import Problem, Rows
+from ..formulation import Problem, Rows, stack_rows
 from .base import Solution, Solver
 from .qp import make_backend
 from .reduction import TorqueElimination
-
-
-def _stack(rows: list[Rows], n: int) -> Rows:
-    rows = [r for r in rows if r.rows]
-    if not rows:
-        return Rows.empty(n)
-    return Rows(
-        np.vstack([r.A for r in rows]),
-        np.concatenate([r.lower for r in rows]),
-        np.concatenate([r.upper for r in rows]),
-        [name for r in rows for name in r.names],
-        weights=np.concatenate([r.weights if r.weights is not None else np.ones(r.rows) for r in rows]),
-    )
 
 
 #: Slack on each inequality row, per unit of row norm and of ‖x*‖∞; far below
@@ -50,7 +37,7 @@ FEASIBILITY_SLACK = 1e-9
 
 
 def _row_norms(M: np.ndarray) -> np.ndarray:
-    norms = np.sqrt(np.einsum("ij,ij->i", M, M))
+    norms = np.linalg.norm(M, axis=1)
     norms[norms < 1e-12] = 1.0
     return norms
 
@@ -64,30 +51,30 @@ class LevelQP:
     def solve(self, n: int, objective: Rows, soft: Rows, eq: Rows, ineq: Rows, regularization: float):
         ms = soft.rows
         nz = n + ms
-        H = np.zeros((nz, nz))
-        g = np.zeros(nz)
-        if objective.rows:
-            WA = objective.A * objective.weights[:, None]
+        WA = objective.A * objective.weights[:, None]
+        if ms:  # slack variables w for the soft inequality rows
+            H = np.zeros((nz, nz))
+            g = np.zeros(nz)
             H[:n, :n] = objective.A.T @ WA
             g[:n] = -WA.T @ objective.lower
-        if ms:
-            H[np.arange(n, nz), np.arange(n, nz)] = soft.weights
-        A = np.zeros((eq.rows, nz))
-        A[:, :n] = eq.A
-        C = np.zeros((ineq.rows + ms, nz))
-        C[: ineq.rows, :n] = ineq.A
-        C[ineq.rows :, :n] = soft.A
-        C[ineq.rows :, n:] = -np.eye(ms)
-        l = np.concatenate([ineq.lower, soft.lower])
-        u = np.concatenate([ineq.upper, soft.upper])
+            H.flat[n * (nz + 1) :: nz + 1] = soft.weights
+            A = np.hstack([eq.A, np.zeros((eq.rows, ms))])
+            C = np.block([[ineq.A, np.zeros((ineq.rows, ms))], [soft.A, -np.eye(ms)]])
+            l = np.concatenate([ineq.lower, soft.lower])
+            u = np.concatenate([ineq.upper, soft.upper])
+        else:
+            H = objective.A.T @ WA
+            g = -WA.T @ objective.lower
+            A, C, l, u = eq.A, ineq.A, ineq.lower, ineq.upper
         # ProxQP 0.8 misreports tiny-scale or badly scaled problems as primal
         # infeasible; unit-norm rows and a unit-scale objective avoid it and
-        # change no minimiser.
-        scale = 1.0 / max(float(np.abs(H).max()), 1e-12)
-        H[np.diag_indices(n)] += regularization / scale  # relative to the objective's scale
+        # change no minimiser. H is semi-definite, so its largest entry is on the diagonal.
+        scale = 1.0 / max(float(H.diagonal().max(initial=0.0)), 1e-12)
+        H = H * scale
+        H.flat[: n * (nz + 1) : nz + 1] += regularization
         eq_norm = _row_norms(A)
         in_norm = _row_norms(C)
-        result = self.backend.solve(H * scale, g * scale, A / eq_norm[:, None], eq.lower / eq_norm,
+        result = self.backend.solve(H, g * scale, A / eq_norm[:, None], eq.lower / eq_norm,
                                     C / in_norm[:, None], l / in_norm, u / in_norm)
         return result, result.z[:n], result.z[n:]
 
@@ -196,7 +183,7 @@ class HierarchicalQP(Solver):
             x = candidate
             if last:
                 continue
-            ineq = _stack([ineq, Rows(soft.A, soft.lower + w, soft.upper + w, [f"fixed:{r}" for r in soft.names])], n)
+            ineq = stack_rows([ineq, Rows(soft.A, soft.lower + w, soft.upper + w, [f"fixed:{r}" for r in soft.names])], n)
             if objective.rows:
                 _, N = affine_nullspace(objective.A @ Z, np.zeros(objective.rows), self.rcond)
                 Z = Z @ N
@@ -216,22 +203,24 @@ class HierarchicalQP(Solver):
 class WeightedQP(HierarchicalQP):
     """One weighted QP: every task of every priority in one objective, by weight.
 
-    Args: as :class:`HierarchicalQP`, but the back end defaults to ``"proxqp"``.
+    Args: as :class:`HierarchicalQP`, but the back end defaults to ``"proxqp"``
+    and its accuracy to ``eps_abs = 1e-6`` on unit-norm rows (1 ProxQP
+    iteration per warm-started control step instead of 3 at 1e-9; a friction
+    facet is then met to 1e-6 N, a dynamics row to about 1e-6 × its norm).
 
     Priorities are ignored (give relative importance through weights); hard
     constraints stay hard. With ``backend="proxqp"`` a single ProxQP workspace
     is updated in place and warm-started each control step.
     """
 
-    def __init__(self, backend: str = "proxqp", regularization: float = 1e-10, eps_abs: float = 1e-9,
+    def __init__(self, backend: str = "proxqp", regularization: float = 1e-10, eps_abs: float = 1e-6,
                  eliminate_torques: bool = True, on_failure: str = "raise", tolerance: float = 1e-6) -> None:
         super().__init__(backend, regularization, eps_abs, eliminate_torques=eliminate_torques,
                          on_failure=on_failure, tolerance=tolerance)
 
     def _cascade(self, problem: Problem) -> tuple[np.ndarray, list[str], list[int]]:
         n = problem.n
-        objective = _stack([lvl.equalities for lvl in problem.levels], n)
-        soft = _stack([lvl.inequalities for lvl in problem.levels], n)
+        objective, soft = problem.stacked()
         result, x, _ = self._level(0).solve(n, objective, soft, problem.equalities, problem.inequalities,
                                             self.regularization)
         status = [result.status]

@@ -35,7 +35,7 @@ class NullspaceSolver(Solver):
             were violated, e.g. the friction pyramid).
     """
 
-    def __init__(self, rcond: float = 1e-10, inequalities: str = "raise", on_failure: str = "raise",
+    def __init__(self, rcond: float = 1e-6, inequalities: str = "raise", on_failure: str = "raise",
                  tolerance: float = 1e-6) -> None:
         super().__init__(on_failure, tolerance)
         if inequalities not in ("raise", "ignore"):

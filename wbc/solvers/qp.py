@@ -13,6 +13,7 @@ import proxsuite
 from ..errors import ParameterError, SolverError
 
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+_STATUS = {value: name for name, value in proxsuite.proxqp.QPSolverOutput.__members__.items()}
 
 
 @dataclass
@@ -62,7 +63,8 @@ class ProxQPWorkspace:
             self._qp.solve()
             self.updates += 1
         info = self._qp.results.info
-        return QPResult(self._qp.results.x.copy(), info.status == _SOLVED, str(info.status).split(".")[-1], info.iter)
+        status = info.status
+        return QPResult(self._qp.results.x.copy(), status == _SOLVED, _STATUS.get(status, str(status)), info.iter)
 
 
 class QuadprogBackend:

@@ -32,10 +32,12 @@ class TorqueElimination:
 
     def _prepare(self, problem: Problem) -> None:
         layout, eq = problem.layout, problem.equalities
-        key = (id(layout), eq.rows, tuple((id(t), s.start, s.stop) for t, s in eq.owners))
+        # the stack re-uses its row buffers while the structure stays the same
+        key = (id(layout), id(eq.A), eq.rows)
         if key == self._key:
             return
         self._key = key
+        self._involves_tau: dict[int, bool] = {}
         self.applicable = False
         if "tau" not in layout:
             return
@@ -50,6 +52,7 @@ class TorqueElimination:
         self.keep = np.r_[0 : tau.start, tau.stop : layout.size]
         self.n = self.keep.size
         self.others = np.setdiff1d(np.arange(eq.rows), self.rows)
+        self.other_names = [eq.names[i] for i in self.others]
         self.layout = VariableLayout([(name, s.stop - s.start) for name, s in layout.slices.items() if name != "tau"])
 
     def reduce(self, problem: Problem) -> Problem | None:
@@ -61,25 +64,30 @@ class TorqueElimination:
         # actuated rows read A_keep x' − τ = b, hence τ = A_keep x' − b
         self.T = eq.A[self.rows][:, self.keep]
         self.t = -eq.lower[self.rows]
-        return Problem(
-            self.layout,
-            self._rows(eq, self.others),
-            self._rows(problem.inequalities),
-            [Level(lvl.priority, self._rows(lvl.equalities), self._rows(lvl.inequalities)) for lvl in problem.levels],
-        )
+        objective, soft = problem.stacked()
+        objective, soft = self._rows(objective), self._rows(soft)
+        levels = []
+        for level in problem.levels:  # the levels are consecutive row ranges of the stacked rows
+            levels.append(Level(level.priority, _take(objective, level.equalities.rows, levels, "equalities"),
+                                _take(soft, level.inequalities.rows, levels, "inequalities")))
+        return Problem(self.layout, self._rows(eq, self.others), self._rows(problem.inequalities), levels,
+                       objective, soft)
 
     def _rows(self, rows: Rows, select: np.ndarray | None = None) -> Rows:
         A, lower, upper, names, weights = rows.A, rows.lower, rows.upper, rows.names, rows.weights
+        start, stop = self.tau.start, self.tau.stop
+        involves_tau = self._involves_tau.get(id(A))
+        if involves_tau is None:  # a row buffer's zero pattern is fixed for its lifetime
+            involves_tau = self._involves_tau[id(A)] = bool(A[:, start:stop].any())
         if select is not None:
             A, lower, upper = A[select], lower[select], upper[select]
-            names = [names[i] for i in select]
+            names = self.other_names
             weights = None if weights is None else weights[select]
-        start, stop = self.tau.start, self.tau.stop
         reduced = np.empty((A.shape[0], self.n))
         reduced[:, :start] = A[:, :start]
         reduced[:, start:] = A[:, stop:]
         A_tau = A[:, start:stop]
-        if A_tau.any():  # most rows (contacts, friction, momentum) do not involve τ
+        if involves_tau:  # most rows (contacts, friction, momentum) do not involve τ
             reduced += A_tau @ self.T
             shift = A_tau @ self.t
             lower, upper = lower - shift, upper - shift
@@ -91,3 +99,11 @@ class TorqueElimination:
         x[self.keep] = x_reduced
         x[self.tau] = self.T @ x_reduced + self.t
         return x
+
+
+def _take(stacked: Rows, rows: int, previous: list[Level], kind: str) -> Rows:
+    """The next ``rows`` rows of ``stacked`` after those of the previous levels."""
+    start = sum(getattr(level, kind).rows for level in previous)
+    stop = start + rows
+    return Rows(stacked.A[start:stop], stacked.lower[start:stop], stacked.upper[start:stop],
+                stacked.names[start:stop], [], None if stacked.weights is None else stacked.weights[start:stop])
