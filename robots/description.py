@@ -67,6 +67,7 @@ class RobotDescription:
         floating_base: add a free-flyer root joint (False for planar models
             whose base is welded to the world).
         package_dirs: directories searched for ``package://`` meshes.
+        hip_pitch_joint: one hip-pitch joint; pushes are placed relative to its axis.
     """
 
     name: str
@@ -77,6 +78,7 @@ class RobotDescription:
     effort_limits: Mapping[str, float] = field(default_factory=dict)
     floating_base: bool = True
     package_dirs: Sequence[str] = ()
+    hip_pitch_joint: str | None = None
 
 
 class Robot:

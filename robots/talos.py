@@ -50,4 +50,5 @@ def talos_legs_description() -> RobotDescription:
             "right": FootDescription("right_sole_link", SOLE, ft_frame="leg_right_6_link"),
         },
         nominal_posture=posture,
+        hip_pitch_joint="leg_left_3_joint",
     )

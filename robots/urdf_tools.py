@@ -42,3 +42,30 @@ def resolve_packages(urdf_text: str, package_dirs: dict[str, str]) -> str:
     for name, directory in package_dirs.items():
         urdf_text = urdf_text.replace(f"package://{name}/", os.path.join(directory, ""))
     return urdf_text
+
+
+def strip_massless_fixed_links(urdf_text: str) -> str:
+    """Remove leaf links without mass that hang on fixed joints (frames only).
+
+    Pinocchio turns such links into frames; a physics engine would simulate
+    them as extra bodies (pybullet: a third of the step time for HURON's sole
+    corners and sensor frames). Repeated until no such leaf is left.
+    """
+    root = ET.fromstring(urdf_text)
+    while True:
+        parents = {j.find("parent").get("link") for j in root.findall("joint")}
+        links = {link.get("name"): link for link in root.findall("link")}
+        doomed = []
+        for joint in root.findall("joint"):
+            child = joint.find("child").get("link")
+            if joint.get("type") != "fixed" or child in parents:
+                continue
+            inertial = links[child].find("inertial")
+            mass = inertial.find("mass") if inertial is not None else None
+            if inertial is None or (mass is not None and float(mass.get("value", "0")) == 0.0):
+                doomed.append((joint, links[child]))
+        if not doomed:
+            return ET.tostring(root, encoding="unicode")
+        for joint, link in doomed:
+            root.remove(joint)
+            root.remove(link)

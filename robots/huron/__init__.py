@@ -31,6 +31,7 @@ def huron_description(bent_knees: bool = False, effort_limits: dict[str, float] 
         },
         nominal_posture=posture,
         effort_limits=dict(effort_limits or {}),
+        hip_pitch_joint="l_hip_pitch",
     )
 
 

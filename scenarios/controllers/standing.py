@@ -1,0 +1,175 @@
+"""The thesis's standing push-recovery controller (Ch. 4) as a stack of prioritised tasks.
+
+Priority 1, disturbance absorption (Sec. 4.2):
+    * L̇_x by sliding mode with the variable power reaching law
+      (Eq. 16–22, 38): s = ė + λe, c̈_x,des = ṡ(s) − λė, L̇_x,des = m c̈_x,des.
+    * Ḣ_y by approach 1 (Eq. 41) or approach 2 (Eq. 42, F_z low-passed).
+Priority 2, posture recovery (Sec. 4.3): every joint back to the home posture
+by the constant-power sliding mode φ_N = −K_q|s_q|^ε sgn(s_q) − λ_q ė_q
+(Eq. 52–53), with, at the same level and small weights, the momentum
+components the thesis's planar model does not have (CoM y, Ḣ_x, Ḣ_z).
+
+Redundancy. With both feet fixed the robot's free motion is six-dimensional
+(the base; the legs follow). Taking all six momentum components on top would
+leave nothing for the posture; the thesis's planar robot has three joints, two
+momentum tasks and one degree of freedom for its posture. The same structure
+is kept in 3D: the two sagittal components L̇_x and Ḣ_y on top, leaving four
+for the posture level, where the lateral CoM and the yaw/roll angular momentum
+are regulated only as far as they do not starve the posture. L̇_z is not
+regulated: from straight legs (the home posture) no joint acceleration moves
+the CoM vertically, and the posture keeps the height.
+
+Torques come from the contact-consistent floating-base inverse dynamics (the
+equations of motion are a hard constraint of the stack: the counterpart of
+Eq. 55–58 with contact forces). Two solver paths over the same stack:
+``"nullspace"`` (the thesis's pseudo-inverse projections, equalities only:
+friction and torque limits are not enforced, only reported) and ``"hqp"``
+(the strict-priority QP cascade with friction pyramids, CoP inside each sole
+through non-negative corner forces, and torque limits).
+
+Sign convention (spec: one right-handed frame, x forward, y left, z up).
+The thesis writes Ḣ_y with the opposite sign (its Eq. 12 takes
+(p_x − c_x) F_z as positive and F_GR,x reversed). Here
+Ḣ_y = −c_z f_x − (p_x − c_x) f_z, so the thesis's Eq. 41 becomes
+Ḣ_y,des = +k_H (p_x − c_x) and its Eq. 42 becomes
+Ḣ_y,des = k_H [(p_x − c_x) F_z + c_z m c̈_x,des] = −k_H Ḣ_y,expected: oppose the
+angular-momentum rate that the measured CoP and the commanded linear
+momentum would produce. Both bend the trunk forward when pushed forward, as
+in the thesis (hip strategy).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from robots import Robot
+from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, LinearMomentumTask, PlanarContact,
+                   PostureTask, TorqueLimits)
+from wbc import ModelState, Stack
+from wbc.errors import ParameterError
+from wbc.feedback import PD, ConstantPower, SlidingMode, VariablePower
+from wbc.filters import LowPass
+from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
+
+APPROACHES = (1, 2)
+SOLVERS = ("nullspace", "hqp")
+
+
+@dataclass
+class StandingGains:
+    """Thesis Table 3 values (the defaults) and this project's additions.
+
+    Thesis: lam (λ), k1, k3, sigma (σ), eta (η) of the variable power law;
+    k_h (k_H) of Eq. 41/42; k_q (K_q), lam_q (λ_q), eps (ε) of the posture law.
+    Ours: fz_cutoff_hz, the second-order low-pass on F_z (the thesis does not
+    give its cut-off); one_sided, keep only Ḣ_y,des ≥ 0 in approach 2, the
+    thesis's "only the positive Ḣ" (Sec. 5.2); lateral_kp, spin_damping and
+    secondary_weight for the components the planar model lacks.
+    """
+
+    lam: float = 1.9
+    k1: float = 0.001
+    k3: float = 7.0
+    sigma: float = 1.0
+    eta: float = 1.0
+    k_h: float = 3.0
+    k_q: float = 1.95
+    lam_q: float = 6.1
+    eps: float = 1.0
+    fz_cutoff_hz: float = 20.0
+    one_sided: bool = True
+    lateral_kp: float = 20.0
+    spin_damping: float = 10.0
+    secondary_weight: float = 1e-2
+    force_weight: float = 1e-6
+
+
+@dataclass
+class StepInfo:
+    """What the controller decided this step (for logs and plots)."""
+
+    solution: Solution
+    h_y_desired: float
+    l_x_desired: float
+    sliding_surface: float
+    fz_filtered: float
+    violations: list = field(default_factory=list)
+
+
+class StandingPushRecovery:
+    """Momentum control on top, posture recovery below, on a floating-base robot.
+
+    Args:
+        robot: a floating-base biped with two feet.
+        approach: 1 (Eq. 41) or 2 (Eq. 42) for Ḣ_y,des.
+        solver: ``"nullspace"`` or ``"hqp"``.
+        gains: :class:`StandingGains` (thesis Table 3 by default).
+        mu: foot friction coefficient of the friction pyramids.
+        home: home posture (joint angles); all zeros, the thesis's upright posture, by default.
+        dt: control period [s].
+    """
+
+    def __init__(self, robot: Robot, approach: int = 2, solver: str = "hqp", gains: StandingGains | None = None,
+                 mu: float = 0.9, home: np.ndarray | None = None, dt: float = 1e-3) -> None:
+        if approach not in APPROACHES:
+            raise ParameterError(f"approach must be 1 or 2, got {approach!r}")
+        if solver not in SOLVERS:
+            raise ParameterError(f"solver must be one of {SOLVERS}, got {solver!r}")
+        if not robot.floating_base or len(robot.feet) != 2:
+            raise ParameterError(f"{robot.name}: the standing controller needs a floating-base biped with two feet")
+        self.robot, self.approach, self.solver_name = robot, approach, solver
+        self.gains = g = gains or StandingGains()
+        self.state = ModelState(robot)
+        self.home = np.zeros(robot.na) if home is None else np.asarray(home, float)
+        contacts = [PlanarContact(robot, side, mu=mu) for side in robot.feet]
+        self.stack = stack = Stack(robot, contacts)
+        if solver == "hqp":
+            stack.add_constraint(TorqueLimits())
+        self.law = SlidingMode(VariablePower(g.k1, g.k3, g.sigma, g.eta), g.lam)
+        self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
+        self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
+        posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
+        self.posture = stack.add(PostureTask(posture_law, self.home, name="posture"), priority=2)
+        self.lateral = stack.add(ComTask(PD(g.lateral_kp), np.zeros(3), axes="y", name="com_y"), priority=2,
+                                 weight=g.secondary_weight)
+        stack.add(AngularMomentumTask(axes="xz", damping=g.spin_damping, name="H_xz"), priority=2,
+                  weight=g.secondary_weight)
+        for contact in contacts:
+            stack.add(ForceRegularizationTask(contact.name), priority=3, weight=g.force_weight)
+        self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure="previous")
+        self.fz_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
+        self.damping = np.array(robot.model.damping[robot.n_base:])
+        self._reference_set = False
+
+    def set_com_reference(self, com: np.ndarray) -> None:
+        """CoM reference of the linear-momentum and lateral tasks (world) [m]."""
+        self.linear.set_reference(com)
+        self.lateral.set_reference(com)
+        self._reference_set = True
+
+    def angular_target(self, cop_x: float, fz: float) -> float:
+        """Ḣ_y,des [N m] by Eq. 41 or Eq. 42 (signs as in the module docstring)."""
+        s = self.state
+        g = self.gains
+        if self.approach == 1:
+            return g.k_h * (cop_x - s.com[0])
+        com_acc = self.linear.com_acceleration(s)[0]  # ṡ(s) − λė of Eq. 38
+        value = g.k_h * ((cop_x - s.com[0]) * fz + s.com[2] * s.mass * com_acc)
+        return max(value, 0.0) if g.one_sided else value
+
+    def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
+        """Joint torques for state (q, v) and the measured CoP and total normal force."""
+        s = self.state.update(q, v)
+        if not self._reference_set:
+            self.set_com_reference(s.com.copy())
+        fz_filtered = self.fz_filter(fz)
+        h_y = self.angular_target(float(cop[0]), fz_filtered)
+        self.angular.set_target({"Hy": h_y})
+        solution = self.qp.solve(self.stack.build(s))
+        # the model has no joint friction: compensate the URDF's viscous damping
+        tau = solution.tau + self.damping * v[self.robot.n_base:]
+        surface = float(self.law.surface(s.com[0] - self.linear.position[0], s.com_velocity[0] - self.linear.velocity[0]))
+        info = StepInfo(solution, h_y, s.mass * float(self.linear.com_acceleration(s)[0]), surface, fz_filtered)
+        return tau, info

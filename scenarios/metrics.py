@@ -1,0 +1,78 @@
+"""Metrics of a push-recovery run. Definitions (all x components, world frame):
+
+* ``cop_peak_m`` / ``com_peak_m``: largest |CoP_x − ankle_x| / |CoM_x − ankle_x|,
+  ankle_x being the mean ankle-axis x at start (the thesis measures both from
+  the ankle; its forward CoP limit is 0.18 m). CoP from the ankle F/T sensors.
+* baseline: mean CoM_x and CoP_x over the 0.2 s before the first push.
+* ``recovery_time_s``: from the onset of the last push to the first instant
+  after which |CoM_x − baseline| ≤ 2 mm and |CoP_x − baseline| ≤ 5 mm hold
+  until the end of the run; ``None`` if that never happens.
+* ``steady_state_cop_error_m`` / ``steady_state_com_error_m``: mean
+  |x − baseline| over the last 0.5 s.
+* ``peak_torque_nm``: max |τ| per joint.
+* ``chattering_index``: rms of the torques' second difference over rms of the
+  torques (all joints, whole run): about 0 for smooth torques, about 1 or more
+  when they switch sign from step to step.
+* ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
+  contact points| (a check of the estimator), during the run.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+COM_BAND = 0.002
+COP_BAND = 0.005
+
+
+def _baseline(t: np.ndarray, x: np.ndarray, start: float) -> float:
+    window = (t >= start - 0.2) & (t < start)
+    return float(np.mean(x[window])) if window.any() else float(x[0])
+
+
+def recovery_time(t, com_x, cop_x, com0, cop0, onset) -> float | None:
+    inside = (np.abs(com_x - com0) <= COM_BAND) & (np.abs(cop_x - cop0) <= COP_BAND)
+    outside = np.flatnonzero(~inside)
+    if outside.size == 0:
+        return 0.0
+    last = outside[-1]
+    if last + 1 >= t.size:
+        return None
+    return float(max(0.0, t[last + 1] - onset))
+
+
+def chattering_index(tau: np.ndarray) -> float:
+    if tau.shape[0] < 3:
+        return 0.0
+    second = tau[2:] - 2 * tau[1:-1] + tau[:-2]
+    scale = np.sqrt(np.mean(tau**2))
+    return float(np.sqrt(np.mean(second**2)) / scale) if scale > 0 else 0.0
+
+
+def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | None, wall: float) -> dict:
+    t = log["t"]
+    com_x, cop_x = log["com"][:, 0], log["cop"][:, 0]
+    ankle = float(log["ankle_x"])
+    first = min((p.start for p in pushes), default=0.5)
+    onset = max((p.start for p in pushes), default=0.0)
+    com0, cop0 = _baseline(t, com_x, first), _baseline(t, cop_x, first)
+    tail = t >= t[-1] - 0.5
+    finite = np.isfinite(log["cop_contacts"][:, 0])
+    sim_seconds = float(t[-1] + (t[1] - t[0]) if t.size > 1 else 0.0)
+    return {
+        "fell": bool(fell),
+        "fall_reason": reason,
+        "cop_peak_m": float(np.max(np.abs(cop_x - ankle))),
+        "com_peak_m": float(np.max(np.abs(com_x - ankle))),
+        "recovery_time_s": None if fell else recovery_time(t, com_x, cop_x, com0, cop0, onset),
+        "steady_state_cop_error_m": float(np.mean(np.abs(cop_x[tail] - cop0))),
+        "steady_state_com_error_m": float(np.mean(np.abs(com_x[tail] - com0))),
+        "peak_torque_nm": {name: float(np.max(np.abs(log["tau"][:, i]))) for i, name in enumerate(joint_names)},
+        "chattering_index": chattering_index(log["tau"]),
+        "cop_estimate_error_m": float(np.max(np.abs(cop_x[finite] - log["cop_contacts"][finite, 0]))) if finite.any() else None,
+        "max_constraint_violation": float(np.max(log["violation"])) if log["violation"].size else 0.0,
+        "qp_fallbacks": int(np.sum(log["qp_ok"] == 0.0)),
+        "sim_seconds": sim_seconds,
+        "wall_seconds": float(wall),
+        "real_time_factor": float(sim_seconds / wall) if wall > 0 else None,
+    }

@@ -1,0 +1,137 @@
+"""A scenario names a robot, a controller and its options, the pushes, the duration
+and the sensor noise; :func:`run` simulates it in pybullet and logs everything.
+
+>>> from scenarios import Scenario, Push, run
+>>> s = Scenario("my-push", robot="huron", approach=2, solver="hqp",
+...              pushes=(Push((80, 0, 0), start=1.0, duration=0.1, height=0.1),), duration=4.0)
+>>> result = run(s)            # result.metrics, result.log
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+import robots
+from wbc.cop import cop_from_points, cop_from_sensors
+from wbc.errors import ParameterError, StateError, WbcError
+from wbc.sim import Push, PybulletSim
+
+from .controllers import StandingGains, StandingPushRecovery
+from .metrics import compute_metrics
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything a run needs. ``robot`` is a name known to :func:`robots.load`."""
+
+    name: str
+    robot: str = "huron"
+    approach: int = 2
+    solver: str = "hqp"
+    pushes: tuple[Push, ...] = ()
+    duration: float = 4.0
+    ft_noise: tuple[float, float] = (0.0, 0.0)
+    gains: StandingGains = field(default_factory=StandingGains)
+    mu: float = 0.9
+    description: str = ""
+
+    def with_options(self, **changes) -> "Scenario":
+        """A copy with some fields changed (``robot``, ``approach``, ``solver``...)."""
+        unknown = set(changes) - set(self.__dataclass_fields__)
+        if unknown:
+            raise ParameterError(f"unknown scenario options {sorted(unknown)}")
+        return replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+
+@dataclass
+class RunResult:
+    scenario: Scenario
+    metrics: dict
+    log: dict[str, np.ndarray]
+    joint_names: list[str]
+
+
+def _home_posture(robot) -> np.ndarray:
+    """The controller's home posture: the robot's nominal joints (HURON: all zero, the thesis's upright)."""
+    return robot.nominal_configuration()[robot.nq - robot.na :]
+
+
+def run(scenario: Scenario, viewer=None) -> RunResult:
+    """Simulate a scenario at 1 kHz; stops early when the robot falls.
+
+    ``viewer``, if given, is called as ``viewer(t, q, info)`` after each control step.
+    """
+    robot = robots.load(scenario.robot)
+    dt = 1e-3
+    sim = PybulletSim(robot, dt=dt, mu=scenario.mu, ft_noise=scenario.ft_noise)
+    try:
+        return _simulate(scenario, robot, sim, dt, viewer)
+    finally:
+        sim.close()
+
+
+def _simulate(scenario: Scenario, robot, sim: PybulletSim, dt: float, viewer) -> RunResult:
+    q0 = robot.nominal_configuration()
+    sim.reset(q0)
+    controller = StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
+                                      home=_home_posture(robot), dt=dt)
+    steps = int(round(scenario.duration / dt))
+    ankle_x = np.mean([controller.state.update(q0, np.zeros(robot.nv)).frame(f.sole_frame).position[0]
+                       for f in robot.feet.values()])
+    min_height = 0.6 * q0[2]
+    names = ("t", "com", "cop", "cop_contacts", "tau", "q", "h_y_des", "l_x_des", "surface", "fz", "push",
+             "violation", "qp_ok")
+    log = {k: [] for k in names}
+    fell, reason = False, None
+    wall = time.perf_counter()
+    for k in range(steps):
+        t = k * dt
+        q, v = sim.state()
+        sensors = sim.ft_sensors()
+        try:
+            cop, fz = cop_from_sensors(sensors, {side: sim.foot_inertia(side) for side in sensors})
+        except StateError:  # feet off the ground
+            fell, reason = True, "no normal force on the feet"
+            break
+        try:
+            tau, info = controller.compute(q, v, cop, fz)
+        except WbcError as exc:
+            fell, reason = True, f"controller failed: {exc}"
+            break
+        sim.step(tau, scenario.pushes)
+        contacts = sim.contact_points()
+        cop_c = cop_from_points(np.array([c[1] for c in contacts]), np.array([c[2] for c in contacts])) \
+            if contacts and sum(c[2] for c in contacts) > 0 else np.full(3, np.nan)
+        state = controller.state
+        log["t"].append(t)
+        log["com"].append(state.com.copy())
+        log["cop"].append(cop)
+        log["cop_contacts"].append(cop_c)
+        log["tau"].append(tau)
+        log["q"].append(q[robot.nq - robot.na :].copy())
+        log["h_y_des"].append(info.h_y_desired)
+        log["l_x_des"].append(info.l_x_desired)
+        log["surface"].append(info.sliding_surface)
+        log["fz"].append(info.fz_filtered)
+        log["push"].append(float(any(p.active(t) for p in scenario.pushes)))
+        log["violation"].append(max([0.0] + [a for _, a in info.solution.violations(1e-6)]))
+        log["qp_ok"].append(float(info.solution.ok))
+        if viewer is not None:
+            viewer(t, q, info)
+        if k % 10 == 0:
+            reason = sim.fallen(q, min_height)
+            if reason:
+                fell = True
+                break
+    wall = time.perf_counter() - wall
+    arrays = {k: np.asarray(v, dtype=float) for k, v in log.items()}
+    arrays["ankle_x"] = np.array(ankle_x)
+    metrics = compute_metrics(arrays, scenario.pushes, robot.joint_names, fell, reason, wall)
+    metrics["scenario"] = scenario.name
+    metrics["robot"] = robot.name
+    metrics["approach"] = scenario.approach
+    metrics["solver"] = scenario.solver
+    return RunResult(scenario, metrics, arrays, list(robot.joint_names))

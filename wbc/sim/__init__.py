@@ -1,0 +1,5 @@
+"""Simulation: pybullet for the 3D robots, Pinocchio forward dynamics for the planar model."""
+
+from .pybullet_sim import Push, PybulletSim, SensorWrench
+
+__all__ = ["Push", "PybulletSim", "SensorWrench"]

@@ -1,0 +1,257 @@
+"""pybullet simulation of a robot under joint-torque control.
+
+DIRECT mode by default (GUI optional), 1 kHz, every actuated joint torque
+controlled (pybullet's default velocity motors switched off), the same URDF as
+the Pinocchio model (less its massless frame links, which only Pinocchio
+needs). Ankle force/torque sensors are pybullet's joint force/torque sensors
+on each foot's parent joint; external pushes are applied at a point of a named
+body; fall detection looks at base tilt, base height and contacts other than
+the soles.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from robots import Robot
+from robots.urdf_tools import strip_massless_fixed_links
+
+from ..errors import ParameterError, StateError
+from .bridge import base_link_pose, from_pinocchio, quaternion_matrix, to_pinocchio
+
+
+@dataclass(frozen=True)
+class Push:
+    """An external force [N, world axes] on ``body`` from ``start`` for ``duration`` [s].
+
+    ``point`` is the application point in the body's frame [m]; ``None`` on the
+    base means the pelvis midline ``height`` above the hip-pitch axis (the
+    thesis's pushes: 0.1 or 0.2 m above the hip joint).
+    """
+
+    force: tuple[float, float, float]
+    start: float
+    duration: float
+    body: str | None = None
+    point: tuple[float, float, float] | None = None
+    height: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.duration <= 0 or self.start < 0:
+            raise ParameterError(f"push needs start >= 0 and duration > 0, got {self.start}, {self.duration}")
+        if len(self.force) != 3 or not np.all(np.isfinite(self.force)):
+            raise ParameterError(f"push force must be 3 finite numbers, got {self.force}")
+
+    def active(self, t: float) -> bool:
+        return self.start <= t < self.start + self.duration
+
+
+@dataclass
+class SensorWrench:
+    """What an ankle force/torque sensor reads: the wrench the foot (and the
+    ground under it) applies to the leg, at the sensor, in world axes."""
+
+    position: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+
+
+def hip_height(robot: Robot) -> float:
+    """Height of the hip-pitch axis in the base frame, at the neutral configuration [m]."""
+    name = robot.description.hip_pitch_joint
+    if name is None:
+        return 0.0
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    return float(data.oMi[model.getJointId(name)].translation[2])
+
+
+class PybulletSim:
+    """A robot standing on a plane in pybullet.
+
+    Args:
+        robot: the robot (its URDF is loaded).
+        dt: time step [s].
+        mu: foot and ground friction coefficient.
+        gui: open pybullet's GUI instead of DIRECT mode.
+        ft_noise: standard deviations (force [N], torque [N m]) of Gaussian
+            noise added to the force/torque sensors.
+        solver_iterations: pybullet contact solver iterations.
+        seed: noise seed.
+    """
+
+    def __init__(self, robot: Robot, dt: float = 1e-3, mu: float = 0.9, gui: bool = False,
+                 ft_noise: tuple[float, float] = (0.0, 0.0), solver_iterations: int = 30, seed: int = 0) -> None:
+        import pybullet
+        import pybullet_data
+
+        if not robot.floating_base:
+            raise ParameterError("PybulletSim simulates floating-base robots; use the planar simulator for the sagittal model")
+        self.p = pybullet
+        self.robot = robot
+        self.dt = dt
+        self.time = 0.0
+        self.ft_noise = ft_noise
+        self.rng = np.random.default_rng(seed)
+        self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+        p, c = pybullet, self.client
+        p.setGravity(0, 0, -9.81, physicsClientId=c)
+        p.setTimeStep(dt, physicsClientId=c)
+        p.setPhysicsEngineParameter(numSolverIterations=solver_iterations, physicsClientId=c)
+        self.plane = p.loadURDF(os.path.join(pybullet_data.getDataPath(), "plane.urdf"), physicsClientId=c)
+        self.body = p.loadURDF(self._sim_urdf(), [0, 0, 1], flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+        joints = {}
+        self.link_index = {p.getBodyInfo(self.body, physicsClientId=c)[0].decode(): -1}
+        for i in range(p.getNumJoints(self.body, physicsClientId=c)):
+            info = p.getJointInfo(self.body, i, physicsClientId=c)
+            joints[info[1].decode()] = i
+            self.link_index[info[12].decode()] = i
+        missing = [j for j in robot.joint_names if j not in joints]
+        if missing:
+            raise StateError(f"pybullet model lacks joints {missing}")
+        self.joint_ids = [joints[j] for j in robot.joint_names]
+        self.inertial = p.getDynamicsInfo(self.body, -1, physicsClientId=c)[3:5]
+        for link in [-1] + list(range(p.getNumJoints(self.body, physicsClientId=c))):
+            p.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        p.changeDynamics(self.plane, -1, lateralFriction=mu, physicsClientId=c)
+        self.feet = {}
+        for side, foot in robot.feet.items():
+            link = self._foot_link(foot.sole_frame)
+            self.feet[side] = link
+            p.changeDynamics(self.body, link, lateralFriction=mu, physicsClientId=c)
+            p.enableJointForceTorqueSensor(self.body, link, True, physicsClientId=c)
+        p.setJointMotorControlArray(self.body, self.joint_ids, p.VELOCITY_CONTROL,
+                                    forces=[0.0] * len(self.joint_ids), physicsClientId=c)
+        self._foot_ids = set(self.feet.values())
+        self.hip_height = hip_height(robot)
+
+    def _sim_urdf(self) -> str:
+        with open(self.robot.description.urdf) as f:
+            text = strip_massless_fixed_links(f.read())
+        path = os.path.join(tempfile.mkdtemp(prefix="wbc-sim-"), f"{self.robot.name}.urdf")
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
+    def _foot_link(self, sole_frame: str) -> int:
+        """pybullet link index of the body that carries a sole frame."""
+        model = self.robot.model
+        joint = model.frames[self.robot.frame_id(sole_frame)].parentJoint
+        return self.link_index[self._child_link_of_joint(model.names[joint])]
+
+    def _child_link_of_joint(self, joint: str) -> str:
+        p = self.p
+        for i in range(p.getNumJoints(self.body, physicsClientId=self.client)):
+            info = p.getJointInfo(self.body, i, physicsClientId=self.client)
+            if info[1].decode() == joint:
+                return info[12].decode()
+        raise StateError(f"pybullet model has no joint {joint!r}")
+
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
+        """Put the robot at Pinocchio (q, v)."""
+        v = np.zeros(self.robot.nv) if v is None else v
+        s = from_pinocchio(q, v, *self.inertial)
+        p, c = self.p, self.client
+        p.resetBasePositionAndOrientation(self.body, s["com_position"], s["com_xyzw"], physicsClientId=c)
+        p.resetBaseVelocity(self.body, s["linear_velocity"], s["angular_velocity"], physicsClientId=c)
+        for jid, qj, vj in zip(self.joint_ids, s["joint_positions"], s["joint_velocities"]):
+            p.resetJointState(self.body, jid, qj, vj, physicsClientId=c)
+        self.time = 0.0
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pinocchio (q, v) of the simulated robot."""
+        p, c = self.p, self.client
+        com_pos, com_quat = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
+        lin, ang = p.getBaseVelocity(self.body, physicsClientId=c)
+        position, rotation = base_link_pose(com_pos, com_quat, *self.inertial)
+        states = p.getJointStates(self.body, self.joint_ids, physicsClientId=c)
+        qj = np.array([s[0] for s in states])
+        vj = np.array([s[1] for s in states])
+        return to_pinocchio(position, rotation, lin, ang, self.inertial[0], qj, vj)
+
+    def step(self, tau: np.ndarray, pushes: tuple[Push, ...] = ()) -> None:
+        """Apply joint torques (and any active push) for one time step."""
+        tau = np.asarray(tau, dtype=float)
+        if tau.shape != (len(self.joint_ids),) or not np.all(np.isfinite(tau)):
+            raise StateError(f"torques must be {len(self.joint_ids)} finite values, got {tau}")
+        p, c = self.p, self.client
+        p.setJointMotorControlArray(self.body, self.joint_ids, p.TORQUE_CONTROL, forces=tau, physicsClientId=c)
+        for push in pushes:
+            if push.active(self.time):
+                p.applyExternalForce(self.body, self.link_index[push.body] if push.body else -1, push.force,
+                                     self.push_point(push), p.WORLD_FRAME, physicsClientId=c)
+        p.stepSimulation(physicsClientId=c)
+        self.time += self.dt
+
+    def push_point(self, push: Push) -> np.ndarray:
+        """World position where a push acts now."""
+        p, c = self.p, self.client
+        if push.body is None:
+            q, _ = self.state()
+            R = quaternion_matrix(q[3:7])
+            local = np.asarray(push.point, float) if push.point is not None else np.array([0, 0, self.hip_height + push.height])
+            return q[:3] + R @ local
+        state = p.getLinkState(self.body, self.link_index[push.body], computeForwardKinematics=True, physicsClientId=c)
+        R = quaternion_matrix(state[5])
+        return np.asarray(state[4]) + R @ np.asarray(push.point or (0.0, 0.0, 0.0), float)
+
+    def ft_sensors(self) -> dict[str, SensorWrench]:
+        """Each foot's ankle sensor: position and wrench (world axes), with noise if set."""
+        p, c = self.p, self.client
+        out = {}
+        for side, link in self.feet.items():
+            reaction = np.asarray(p.getJointState(self.body, link, physicsClientId=c)[2])
+            state = p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=c)
+            # pybullet reports the wrench of the parent on the child (the foot) about the
+            # child's centre of mass, in its principal-axes (inertial) frame. The sensor
+            # reads the opposite, the foot's action on the leg, about the joint.
+            R_com = quaternion_matrix(state[1])
+            force = -R_com @ reaction[:3]
+            torque = -R_com @ reaction[3:] + np.cross(np.asarray(state[0]) - np.asarray(state[4]), force)
+            if self.ft_noise[0] > 0:
+                force = force + self.rng.normal(0.0, self.ft_noise[0], 3)
+            if self.ft_noise[1] > 0:
+                torque = torque + self.rng.normal(0.0, self.ft_noise[1], 3)
+            out[side] = SensorWrench(np.asarray(state[4]), force, torque)
+        return out
+
+    def foot_inertia(self, side: str) -> tuple[float, np.ndarray]:
+        """Mass [kg] and world CoM [m] of the body under an ankle sensor (the foot)."""
+        p, c = self.p, self.client
+        link = self.feet[side]
+        mass = p.getDynamicsInfo(self.body, link, physicsClientId=c)[0]
+        return mass, np.asarray(p.getLinkState(self.body, link, physicsClientId=c)[0])
+
+    def contact_points(self) -> list[tuple[int, np.ndarray, float]]:
+        """(link, world position on the ground, normal force) of every robot–ground contact."""
+        points = self.p.getContactPoints(self.body, self.plane, physicsClientId=self.client)
+        return [(cp[3], np.asarray(cp[6]), cp[9]) for cp in points]
+
+    def fallen(self, q: np.ndarray, min_height: float, max_tilt: float = 0.6) -> str | None:
+        """Why the robot counts as fallen, or None: base tilt [rad], base height, non-sole contact."""
+        R = quaternion_matrix(q[3:7])
+        tilt = float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
+        if tilt > max_tilt:
+            return f"base tilted {tilt:.2f} rad"
+        if q[2] < min_height:
+            return f"base height {q[2]:.3f} m below {min_height:.3f} m"
+        for link, _, force in self.contact_points():
+            if link not in self._foot_ids and force > 0:
+                return f"link {link} touches the ground"
+        return None
+
+    def close(self) -> None:
+        if self.p.isConnected(self.client):
+            self.p.disconnect(self.client)
+
+    def __enter__(self) -> "PybulletSim":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
