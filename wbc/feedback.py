@@ -91,17 +91,23 @@ class SaturatedConstantPower(ReachingLaw):
 
 
 class VariablePower(ReachingLaw):
-    """ṡ = −k₁ |s|^δ(s) sgn(s), δ(s) = k₃ (1 − exp(−σ |s|^η)) ∈ [0, k₃] (thesis Eq. 21–22).
+    """ṡ = −k₁ |s|^δ(s) sgn(s) − q s, δ(s) = k₃ (1 − exp(−σ |s|^η)) ∈ [0, k₃].
 
-    Far from the surface δ → k₃ (fast approach); near it δ → 0, so the law
-    tends to −k₁ sgn(s) with a small k₁ (little chattering).
+    With q = 0 (the default) this is the thesis's Eq. 21–22. Far from the
+    surface δ → k₃ (fast approach); near it δ → 0, so the law tends to
+    −k₁ sgn(s): a discontinuity of size k₁ at s = 0, which is why the thesis
+    takes k₁ small (0.001), and which leaves |s| < 1 almost unattracted. The
+    optional linear term −q s is Gao and Hung's exponential reaching term
+    (the thesis's ref. [35]): it makes s decay at rate q near the surface
+    without adding any discontinuity.
     """
 
-    def __init__(self, k1, k3, sigma, eta) -> None:
+    def __init__(self, k1, k3, sigma, eta, q=0.0) -> None:
         self.k1 = _positive("k1", k1)
         self.k3 = _positive("k3", k3)
         self.sigma = _positive("sigma", sigma)
         self.eta = _positive("eta", eta)
+        self.q = _positive("q", q, allow_zero=True)
 
     def delta(self, s):
         """The variable power δ(s) of Eq. 22."""
@@ -109,7 +115,7 @@ class VariablePower(ReachingLaw):
 
     def __call__(self, s):
         s = np.asarray(s, dtype=float)
-        return -self.k1 * np.abs(s) ** self.delta(s) * np.sign(s)
+        return -self.k1 * np.abs(s) ** self.delta(s) * np.sign(s) - self.q * s
 
 
 class SlidingMode(FeedbackLaw):

@@ -66,7 +66,11 @@ class StandingGains:
     Ours: fz_cutoff_hz, the second-order low-pass on F_z (the thesis does not
     give its cut-off); one_sided, keep only Ḣ_y,des ≥ 0 in approach 2, the
     thesis's "only the positive Ḣ" (Sec. 5.2); lateral_kp, spin_damping and
-    secondary_weight for the components the planar model lacks.
+    secondary_weight for the components the planar model lacks; trunk_kp
+    [N m/rad] and trunk_kd [N m s/rad], a trunk-pitch PD added to Ḣ_y,des, and
+    reaching_q [1/s], the linear term of the reaching law (see
+    :meth:`StandingPushRecovery.angular_target` and
+    :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone).
     """
 
     lam: float = 1.9
@@ -74,12 +78,15 @@ class StandingGains:
     k3: float = 7.0
     sigma: float = 1.0
     eta: float = 1.0
+    reaching_q: float = 0.0
     k_h: float = 3.0
     k_q: float = 1.95
     lam_q: float = 6.1
     eps: float = 1.0
     fz_cutoff_hz: float = 20.0
     one_sided: bool = True
+    trunk_kp: float = 30.0
+    trunk_kd: float = 8.0
     lateral_kp: float = 20.0
     spin_damping: float = 10.0
     secondary_weight: float = 1e-2
@@ -127,7 +134,7 @@ class StandingPushRecovery:
         self.stack = stack = Stack(robot, contacts)
         if solver == "hqp":
             stack.add_constraint(TorqueLimits())
-        self.law = SlidingMode(VariablePower(g.k1, g.k3, g.sigma, g.eta), g.lam)
+        self.law = SlidingMode(VariablePower(g.k1, g.k3, g.sigma, g.eta, g.reaching_q), g.lam)
         self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
         posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
@@ -140,7 +147,8 @@ class StandingPushRecovery:
             stack.add(ForceRegularizationTask(contact.name), priority=3, weight=g.force_weight)
         self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure="previous")
         self.fz_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
-        self.damping = np.array(robot.model.damping[robot.n_base:])
+        self.cop_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
+        self.base_frame = robot.model.names[1]  # the free-flyer joint's frame: the base
         self._reference_set = False
 
     def set_com_reference(self, com: np.ndarray) -> None:
@@ -150,14 +158,27 @@ class StandingPushRecovery:
         self._reference_set = True
 
     def angular_target(self, cop_x: float, fz: float) -> float:
-        """Ḣ_y,des [N m] by Eq. 41 or Eq. 42 (signs as in the module docstring)."""
+        """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus posture feedback.
+
+        Departure from the thesis. With L̇_x and Ḣ_y both pinned on top, one
+        sagittal motion keeps both at their targets while the trunk pitches:
+        Ḣ_y = Ḣ_des fixes no angle, so that mode has no restoring force and the
+        posture level cannot reach it. On HURON it drifted in quiet standing and,
+        after an 80 N push, the trunk kept pitching until the robot fell. A PD on
+        the base pitch θ, −(k_θ θ + d_θ ω_y), is added to Ḣ_y,des; it is zero
+        upright at rest, so the thesis's laws are unchanged there.
+        """
         s = self.state
         g = self.gains
         if self.approach == 1:
-            return g.k_h * (cop_x - s.com[0])
-        com_acc = self.linear.com_acceleration(s)[0]  # ṡ(s) − λė of Eq. 38
-        value = g.k_h * ((cop_x - s.com[0]) * fz + s.com[2] * s.mass * com_acc)
-        return max(value, 0.0) if g.one_sided else value
+            value = g.k_h * (cop_x - s.com[0])
+        else:
+            com_acc = self.linear.com_acceleration(s)[0]  # ṡ(s) − λė of Eq. 38
+            value = g.k_h * ((cop_x - s.com[0]) * fz + s.com[2] * s.mass * com_acc)
+            value = max(value, 0.0) if g.one_sided else value
+        base = s.frame(self.base_frame)
+        pitch = float(np.arctan2(base.rotation[0, 2], base.rotation[2, 2]))
+        return value - g.trunk_kp * pitch - g.trunk_kd * float(base.velocity[4])
 
     def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
         """Joint torques for state (q, v) and the measured CoP and total normal force."""
@@ -165,11 +186,11 @@ class StandingPushRecovery:
         if not self._reference_set:
             self.set_com_reference(s.com.copy())
         fz_filtered = self.fz_filter(fz)
-        h_y = self.angular_target(float(cop[0]), fz_filtered)
+        cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
+        h_y = self.angular_target(cop_x, fz_filtered)
         self.angular.set_target({"Hy": h_y})
         solution = self.qp.solve(self.stack.build(s))
-        # the model has no joint friction: compensate the URDF's viscous damping
-        tau = solution.tau + self.damping * v[self.robot.n_base:]
+        tau = solution.tau
         surface = float(self.law.surface(s.com[0] - self.linear.position[0], s.com_velocity[0] - self.linear.velocity[0]))
         info = StepInfo(solution, h_y, s.mass * float(self.linear.com_acceleration(s)[0]), surface, fz_filtered)
         return tau, info

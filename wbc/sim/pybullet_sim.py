@@ -162,6 +162,11 @@ class PybulletSim:
         p.resetBaseVelocity(self.body, s["linear_velocity"], s["angular_velocity"], physicsClientId=c)
         for jid, qj, vj in zip(self.joint_ids, s["joint_positions"], s["joint_velocities"]):
             p.resetJointState(self.body, jid, qj, vj, physicsClientId=c)
+        # One step with the joints unpowered, so that contact forces and sensor readings
+        # exist at t = 0 (before any step pybullet reports zero joint reactions).
+        p.setJointMotorControlArray(self.body, self.joint_ids, p.TORQUE_CONTROL,
+                                    forces=[0.0] * len(self.joint_ids), physicsClientId=c)
+        p.stepSimulation(physicsClientId=c)
         self.time = 0.0
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
