@@ -2,3 +2,9 @@
 
 The top layer: depends on ``tasks``, ``wbc`` and ``robots``; nothing imports it.
 """
+
+from wbc.sim import Push
+
+from .scenario import RunResult, Scenario, run
+
+__all__ = ["Push", "RunResult", "Scenario", "run"]

@@ -25,6 +25,32 @@ def _demo(args) -> int:
     return 0
 
 
+def _list(args) -> int:
+    from .thesis import SCENARIOS
+
+    for name, scenario in SCENARIOS.items():
+        print(f"{name:24s} {scenario.description}")
+    return 0
+
+
+def _run(args) -> int:
+    from .outputs import save_run
+    from .scenario import run
+    from .thesis import get
+
+    scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver)
+    result = run(scenario)
+    out_dir = save_run(result, args.out)
+    m = result.metrics
+    status = f"FELL ({m['fall_reason']})" if m["fell"] else "recovered"
+    print(f"{scenario.name} on {m['robot']}, approach {m['approach']}, solver {m['solver']}: {status}")
+    print(f"  CoP peak {m['cop_peak_m']:.3f} m, CoM peak {m['com_peak_m']:.3f} m, recovery "
+          f"{m['recovery_time_s'] if m['recovery_time_s'] is not None else 'n/a'} s, steady-state CoM error "
+          f"{m['steady_state_com_error_m'] * 1e3:.2f} mm, real-time factor {m['real_time_factor']:.2f}")
+    print(f"  metrics, log and plots in {out_dir}/")
+    return 1 if m["fell"] else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wbc", description="Whole-body QP control: scenarios, demo, benchmark")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -34,6 +60,14 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--backend", default=None, help="proxqp, quadprog or a qpsolvers solver")
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
     bench.set_defaults(func=_bench)
+    sub.add_parser("list", help="the known scenarios").set_defaults(func=_list)
+    run = sub.add_parser("run", help="simulate a scenario in pybullet; write metrics.json, log.npz and plots")
+    run.add_argument("scenario")
+    run.add_argument("--robot", choices=["huron", "talos_legs"], default=None)
+    run.add_argument("--approach", type=int, choices=[1, 2], default=None)
+    run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
+    run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
+    run.set_defaults(func=_run)
     demo = sub.add_parser("demo", help="standing-balance demo on the model (no simulator)")
     demo.add_argument("--robot", default="huron", choices=["huron", "talos_legs"])
     demo.add_argument("--duration", type=float, default=2.0)

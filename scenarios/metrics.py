@@ -15,6 +15,8 @@
   when they switch sign from step to step.
 * ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
   contact points| (a check of the estimator), during the run.
+
+The first 10 ms (contacts settling after the reset) are left out of all of them.
 """
 
 from __future__ import annotations
@@ -49,7 +51,13 @@ def chattering_index(tau: np.ndarray) -> float:
     return float(np.sqrt(np.mean(second**2)) / scale) if scale > 0 else 0.0
 
 
+SETTLE = 0.01  # s: the first samples, before the contacts have settled, are left out
+
+
 def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | None, wall: float) -> dict:
+    sim_seconds = float(log["t"][-1] + (log["t"][1] - log["t"][0]) if log["t"].size > 1 else 0.0)
+    keep = log["t"] >= SETTLE
+    log = {k: (v[keep] if isinstance(v, np.ndarray) and v.ndim and v.shape[0] == keep.size else v) for k, v in log.items()}
     t = log["t"]
     com_x, cop_x = log["com"][:, 0], log["cop"][:, 0]
     ankle = float(log["ankle_x"])
@@ -58,7 +66,6 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
     com0, cop0 = _baseline(t, com_x, first), _baseline(t, cop_x, first)
     tail = t >= t[-1] - 0.5
     finite = np.isfinite(log["cop_contacts"][:, 0])
-    sim_seconds = float(t[-1] + (t[1] - t[0]) if t.size > 1 else 0.0)
     return {
         "fell": bool(fell),
         "fall_reason": reason,

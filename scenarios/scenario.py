@@ -76,6 +76,8 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
 def _simulate(scenario: Scenario, robot, sim: PybulletSim, dt: float, viewer) -> RunResult:
     q0 = robot.nominal_configuration()
     sim.reset(q0)
+    sim.step(np.zeros(robot.na))  # one unpowered millisecond: contact forces and sensor readings exist
+    sim.time = 0.0
     controller = StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
                                       home=_home_posture(robot), dt=dt)
     steps = int(round(scenario.duration / dt))

@@ -25,7 +25,7 @@ Eq. 55–58 with contact forces). Two solver paths over the same stack:
 ``"nullspace"`` (the thesis's pseudo-inverse projections, equalities only:
 friction and torque limits are not enforced, only reported) and ``"hqp"``
 (the strict-priority QP cascade with friction pyramids, CoP inside each sole
-through non-negative corner forces, and torque limits).
+through non-negative corner forces, torque limits and joint position limits).
 
 Sign convention (spec: one right-handed frame, x forward, y left, z up).
 The thesis writes Ḣ_y with the opposite sign (its Eq. 12 takes
@@ -45,8 +45,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robots import Robot
-from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, LinearMomentumTask, PlanarContact,
-                   PostureTask, TorqueLimits)
+from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, JointPositionLimits, LinearMomentumTask,
+                   PlanarContact, PostureTask, TorqueLimits)
 from wbc import ModelState, Stack
 from wbc.errors import ParameterError
 from wbc.feedback import PD, ConstantPower, SlidingMode, VariablePower
@@ -78,7 +78,7 @@ class StandingGains:
     k3: float = 7.0
     sigma: float = 1.0
     eta: float = 1.0
-    reaching_q: float = 0.0
+    reaching_q: float = 5.0
     k_h: float = 3.0
     k_q: float = 1.95
     lam_q: float = 6.1
@@ -91,6 +91,13 @@ class StandingGains:
     spin_damping: float = 10.0
     secondary_weight: float = 1e-2
     force_weight: float = 1e-6
+    limit_horizon: float = 0.05
+
+    @classmethod
+    def thesis_only(cls) -> "StandingGains":
+        """Table 3 with this project's additions switched off (no linear reaching
+        term, no trunk feedback): the thesis's laws as printed."""
+        return cls(reaching_q=0.0, trunk_kp=0.0, trunk_kd=0.0)
 
 
 @dataclass
@@ -134,6 +141,7 @@ class StandingPushRecovery:
         self.stack = stack = Stack(robot, contacts)
         if solver == "hqp":
             stack.add_constraint(TorqueLimits())
+            stack.add_constraint(JointPositionLimits(horizon=g.limit_horizon))
         self.law = SlidingMode(VariablePower(g.k1, g.k3, g.sigma, g.eta, g.reaching_q), g.lam)
         self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)

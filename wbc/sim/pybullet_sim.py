@@ -162,11 +162,6 @@ class PybulletSim:
         p.resetBaseVelocity(self.body, s["linear_velocity"], s["angular_velocity"], physicsClientId=c)
         for jid, qj, vj in zip(self.joint_ids, s["joint_positions"], s["joint_velocities"]):
             p.resetJointState(self.body, jid, qj, vj, physicsClientId=c)
-        # One step with the joints unpowered, so that contact forces and sensor readings
-        # exist at t = 0 (before any step pybullet reports zero joint reactions).
-        p.setJointMotorControlArray(self.body, self.joint_ids, p.TORQUE_CONTROL,
-                                    forces=[0.0] * len(self.joint_ids), physicsClientId=c)
-        p.stepSimulation(physicsClientId=c)
         self.time = 0.0
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -207,7 +202,11 @@ class PybulletSim:
         return np.asarray(state[4]) + R @ np.asarray(push.point or (0.0, 0.0, 0.0), float)
 
     def ft_sensors(self) -> dict[str, SensorWrench]:
-        """Each foot's ankle sensor: position and wrench (world axes), with noise if set."""
+        """Each foot's ankle sensor: position and wrench (world axes), with noise if set.
+
+        pybullet fills the joint reactions during a step: right after :meth:`reset`
+        they are zero until the first :meth:`step`.
+        """
         p, c = self.p, self.client
         out = {}
         for side, link in self.feet.items():

@@ -1,0 +1,42 @@
+"""The thesis's Chapter 5 experiments as scenarios (pushes 0.1 s long, at the
+pelvis midline 0.1 m above the hip-pitch axis unless said, starting at 1 s)."""
+
+from __future__ import annotations
+
+from wbc.sim import Push
+
+from .scenario import Scenario
+
+
+def _push(force: float, start: float = 1.0, height: float = 0.1) -> Push:
+    return Push((force, 0.0, 0.0), start=start, duration=0.1, height=height)
+
+
+SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
+    Scenario("thesis-80N-approach1", approach=1, pushes=(_push(80),), duration=4.0,
+             description="80 N x 0.1 s at 0.1 m above the hip, approach 1 (thesis Sec. 5.1, Fig. 19-23)"),
+    Scenario("thesis-80N-approach2", approach=2, pushes=(_push(80),), duration=4.0,
+             description="80 N x 0.1 s at 0.1 m above the hip, approach 2 (thesis Sec. 5.2, Fig. 24-29)"),
+    Scenario("thesis-80N-0.2m", approach=2, pushes=(_push(80, height=0.2),), duration=4.0,
+             description="80 N x 0.1 s at 0.2 m above the hip, approach 2 (thesis Fig. 30-32)"),
+    Scenario("thesis-two-60N", approach=2, pushes=(_push(60, 1.0), _push(60, 2.0)), duration=5.0,
+             description="two pushes of 60 N x 0.1 s, 1 s apart, approach 2 (thesis Fig. 33-35)"),
+    Scenario("thesis-45N", approach=2, pushes=(_push(45),), duration=4.0,
+             description="45 N x 0.1 s, approach 2 (thesis Sec. 5.3.1, Fig. 38)"),
+    Scenario("thesis-45N-approach1", approach=1, pushes=(_push(45),), duration=4.0,
+             description="45 N x 0.1 s, approach 1 (thesis Sec. 5.3.1)"),
+    Scenario("thesis-75N", approach=2, pushes=(_push(75),), duration=4.0,
+             description="75 N x 0.1 s, approach 2 (thesis Sec. 5.3.2, Fig. 40)"),
+    Scenario("thesis-75N-approach1", approach=1, pushes=(_push(75),), duration=4.0,
+             description="75 N x 0.1 s, approach 1 (thesis Sec. 5.3.2)"),
+    Scenario("quiet-standing", approach=2, pushes=(), duration=3.0,
+             description="no push: the controller must hold the robot still"),
+]}
+
+
+def get(name: str) -> Scenario:
+    from wbc.errors import ParameterError
+
+    if name not in SCENARIOS:
+        raise ParameterError(f"unknown scenario {name!r}; `wbc list` shows the {len(SCENARIOS)} known ones")
+    return SCENARIOS[name]

@@ -1,0 +1,112 @@
+"""The pybullet bridge, the CoP estimate against pybullet's contact points, and
+short closed-loop push scenarios that must not fall."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import robots
+from scenarios import Push, Scenario, run
+from wbc.cop import cop_from_points, cop_from_sensors, cop_from_wrenches
+from wbc.errors import ParameterError, StateError
+from wbc.sim import PybulletSim
+
+
+@pytest.fixture(scope="module")
+def huron_sim():
+    robot = robots.load("huron")
+    sim = PybulletSim(robot)
+    yield robot, sim
+    sim.close()
+
+
+def test_state_bridge_round_trips(huron_sim, rng):
+    robot, sim = huron_sim
+    for _ in range(5):
+        q = robot.nominal_configuration()
+        q[:3] += rng.normal(0, 0.05, 3)
+        q[3:7] = pin.Quaternion(pin.exp3(rng.normal(0, 0.3, 3))).coeffs()  # (x, y, z, w)
+        q[7:] += rng.normal(0, 0.1, robot.na)
+        v = rng.normal(0, 0.5, robot.nv)
+        sim.reset(q, v)
+        q_back, v_back = sim.state()
+        assert np.allclose(pin.difference(robot.model, q, q_back), 0.0, atol=1e-9)
+        assert np.allclose(v_back, v, atol=1e-9)
+
+
+def test_bridge_conversions_invert_each_other(huron_sim, rng):
+    """The conversion functions alone, with a base inertial frame off the link origin."""
+    from wbc.sim.bridge import base_link_pose, from_pinocchio, to_pinocchio
+
+    robot, sim = huron_sim
+    q = robot.nominal_configuration()
+    q[3:7] = pin.Quaternion(pin.exp3(rng.normal(0, 0.4, 3))).coeffs()
+    v = rng.normal(0, 0.5, robot.nv)
+    s = from_pinocchio(q, v, *sim.inertial)
+    position, rotation = base_link_pose(s["com_position"], s["com_xyzw"], *sim.inertial)
+    q2, v2 = to_pinocchio(position, rotation, s["linear_velocity"], s["angular_velocity"], sim.inertial[0],
+                          s["joint_positions"], s["joint_velocities"])
+    assert np.allclose(pin.difference(robot.model, q, q2), 0.0, atol=1e-12)
+    assert np.allclose(v, v2, atol=1e-12)
+
+
+def test_cop_from_sensors_matches_contact_points(huron_sim):
+    """Standing, leaning forward and leaning back: the two-sensor ZMP equals pybullet's CoP."""
+    robot, sim = huron_sim
+    for lean in (0.0, 0.04, -0.03):
+        q = robot.nominal_configuration()
+        for side in "lr":  # tilt both shanks: the CoM moves over the foot
+            q[robot.model.joints[robot.model.getJointId(f"{side}_ankle_pitch")].idx_q] = -lean
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q)
+        q[2] -= data.oMf[robot.frame_id("l_sole")].translation[2]
+        sim.reset(q)
+        for _ in range(200):  # hold the posture with stiff joint PD
+            qs, vs = sim.state()
+            sim.step(-400.0 * (qs[7:] - q[7:]) - 20.0 * vs[6:])
+        sensors = sim.ft_sensors()
+        cop, fz = cop_from_sensors(sensors, {s: sim.foot_inertia(s) for s in sensors})
+        points = sim.contact_points()
+        reference = cop_from_points(np.array([p for _, p, _ in points]), np.array([f for _, _, f in points]))
+        assert fz == pytest.approx(robot.mass * 9.81, rel=0.02)
+        assert np.allclose(cop[:2], reference[:2], atol=1e-3), (lean, cop, reference)
+
+
+def test_cop_formula_and_errors():
+    # one sensor 0.1 m above the ground, 100 N down on it applied 2 cm ahead: τ_y = −(0.02)(100)
+    cop = cop_from_wrenches([np.array([0.0, 0.0, 0.1])], [np.array([0.0, 0.0, 100.0])], [np.array([0.0, -2.0, 0.0])])
+    assert np.allclose(cop, [0.02, 0.0, 0.0])
+    with pytest.raises(StateError, match="normal force"):
+        cop_from_wrenches([np.zeros(3)], [np.zeros(3)], [np.zeros(3)])
+    with pytest.raises(ParameterError):
+        Push((80.0, 0.0, 0.0), start=1.0, duration=0.0)
+
+
+def _short(name, **kw):
+    return Scenario(name, duration=kw.pop("duration", 2.5), **kw)
+
+
+@pytest.mark.parametrize("approach", [1, 2])
+def test_huron_recovers_from_80N(approach):
+    result = run(_short("t80", approach=approach, pushes=(Push((80.0, 0, 0), 0.5, 0.1, height=0.1),)))
+    m = result.metrics
+    assert not m["fell"], m["fall_reason"]
+    assert m["cop_peak_m"] < 0.172  # inside the sole (toe at 0.172 m from the ankle)
+    assert m["max_constraint_violation"] <= 1e-6
+
+
+def test_huron_two_pushes():
+    pushes = (Push((60.0, 0, 0), 0.5, 0.1), Push((60.0, 0, 0), 1.5, 0.1))
+    m = run(_short("two", pushes=pushes, duration=3.0)).metrics
+    assert not m["fell"], m["fall_reason"]
+
+
+def test_quiet_standing_holds_still():
+    m = run(_short("still", duration=1.5)).metrics
+    assert not m["fell"]
+    assert m["steady_state_com_error_m"] < 1e-3
+
+
+def test_an_unrecoverable_push_is_detected_as_a_fall():
+    m = run(_short("huge", pushes=(Push((400.0, 0, 0), 0.3, 0.2),), duration=2.0)).metrics
+    assert m["fell"] and m["fall_reason"]
