@@ -15,9 +15,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import robots
-from wbc.cop import cop_from_points, cop_from_sensors
 from wbc.errors import ParameterError, StateError, WbcError
-from wbc.sim import Push, PybulletSim
+from wbc.sim import PlanarSim, Push, PybulletSim
 
 from .controllers import StandingGains, StandingPushRecovery
 from .metrics import compute_metrics
@@ -62,10 +61,14 @@ def _home_posture(robot) -> np.ndarray:
 def run(scenario: Scenario, viewer=None) -> RunResult:
     """Simulate a scenario at 1 kHz; stops early when the robot falls.
 
-    ``viewer``, if given, is called as ``viewer(t, q, info)`` after each control step.
+    3D robots run in pybullet; the sagittal model (``robot="huron_sagittal"``)
+    runs on its own dynamics (:class:`~wbc.sim.PlanarSim`). ``viewer``, if
+    given, is called as ``viewer(t, q, info)`` after each control step.
     """
     robot = robots.load(scenario.robot)
     dt = 1e-3
+    if not robot.floating_base:
+        return _simulate(scenario, robot, PlanarSim(robot, dt), dt, viewer)
     sim = PybulletSim(robot, dt=dt, mu=scenario.mu, ft_noise=scenario.ft_noise)
     try:
         return _simulate(scenario, robot, sim, dt, viewer)
@@ -73,17 +76,24 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
         sim.close()
 
 
-def _simulate(scenario: Scenario, robot, sim: PybulletSim, dt: float, viewer) -> RunResult:
+def _ankle_x(robot, state, q0) -> float:
+    """x of the ankle axis (the thesis measures CoP and CoM from it)."""
+    if not robot.floating_base:
+        return 0.0
+    state.update(q0, np.zeros(robot.nv))
+    return float(np.mean([state.frame(f.sole_frame).position[0] for f in robot.feet.values()]))
+
+
+def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     q0 = robot.nominal_configuration()
     sim.reset(q0)
-    sim.step(np.zeros(robot.na))  # one unpowered millisecond: contact forces and sensor readings exist
-    sim.time = 0.0
+    if robot.floating_base:  # one unpowered millisecond: contact forces and sensor readings exist
+        sim.step(np.zeros(robot.na))
+        sim.time = 0.0
     controller = StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
                                       home=_home_posture(robot), dt=dt)
     steps = int(round(scenario.duration / dt))
-    ankle_x = np.mean([controller.state.update(q0, np.zeros(robot.nv)).frame(f.sole_frame).position[0]
-                       for f in robot.feet.values()])
-    min_height = 0.6 * q0[2]
+    ankle_x = _ankle_x(robot, controller.state, q0)
     names = ("t", "com", "cop", "cop_contacts", "tau", "q", "h_y_des", "l_x_des", "surface", "fz", "push",
              "violation", "qp_ok")
     log = {k: [] for k in names}
@@ -92,9 +102,8 @@ def _simulate(scenario: Scenario, robot, sim: PybulletSim, dt: float, viewer) ->
     for k in range(steps):
         t = k * dt
         q, v = sim.state()
-        sensors = sim.ft_sensors()
         try:
-            cop, fz = cop_from_sensors(sensors, {side: sim.foot_inertia(side) for side in sensors})
+            cop, fz = sim.measure()
         except StateError:  # feet off the ground
             fell, reason = True, "no normal force on the feet"
             break
@@ -104,14 +113,11 @@ def _simulate(scenario: Scenario, robot, sim: PybulletSim, dt: float, viewer) ->
             fell, reason = True, f"controller failed: {exc}"
             break
         sim.step(tau, scenario.pushes)
-        contacts = sim.contact_points()
-        cop_c = cop_from_points(np.array([c[1] for c in contacts]), np.array([c[2] for c in contacts])) \
-            if contacts and sum(c[2] for c in contacts) > 0 else np.full(3, np.nan)
         state = controller.state
         log["t"].append(t)
         log["com"].append(state.com.copy())
         log["cop"].append(cop)
-        log["cop_contacts"].append(cop_c)
+        log["cop_contacts"].append(sim.reference_cop())
         log["tau"].append(tau)
         log["q"].append(q[robot.nq - robot.na :].copy())
         log["h_y_des"].append(info.h_y_desired)
@@ -124,7 +130,7 @@ def _simulate(scenario: Scenario, robot, sim: PybulletSim, dt: float, viewer) ->
         if viewer is not None:
             viewer(t, q, info)
         if k % 10 == 0:
-            reason = sim.fallen(q, min_height)
+            reason = sim.fallen(q, cop)
             if reason:
                 fell = True
                 break

@@ -131,13 +131,14 @@ class StandingPushRecovery:
             raise ParameterError(f"approach must be 1 or 2, got {approach!r}")
         if solver not in SOLVERS:
             raise ParameterError(f"solver must be one of {SOLVERS}, got {solver!r}")
-        if not robot.floating_base or len(robot.feet) != 2:
-            raise ParameterError(f"{robot.name}: the standing controller needs a floating-base biped with two feet")
+        if robot.floating_base and len(robot.feet) != 2:
+            raise ParameterError(f"{robot.name}: the standing controller needs a biped with two feet")
         self.robot, self.approach, self.solver_name = robot, approach, solver
         self.gains = g = gains or StandingGains()
         self.state = ModelState(robot)
         self.home = np.zeros(robot.na) if home is None else np.asarray(home, float)
-        contacts = [PlanarContact(robot, side, mu=mu) for side in robot.feet]
+        # the planar model's foot is welded to the world: no contact forces, τ = M q̈ + h (Eq. 55–58)
+        contacts = [PlanarContact(robot, side, mu=mu) for side in robot.feet] if robot.floating_base else []
         self.stack = stack = Stack(robot, contacts)
         if solver == "hqp":
             stack.add_constraint(TorqueLimits())
@@ -147,22 +148,26 @@ class StandingPushRecovery:
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
         posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
         self.posture = stack.add(PostureTask(posture_law, self.home, name="posture"), priority=2)
-        self.lateral = stack.add(ComTask(PD(g.lateral_kp), np.zeros(3), axes="y", name="com_y"), priority=2,
-                                 weight=g.secondary_weight)
-        stack.add(AngularMomentumTask(axes="xz", damping=g.spin_damping, name="H_xz"), priority=2,
-                  weight=g.secondary_weight)
+        self.lateral = None
+        if robot.floating_base:  # the components the planar model does not have
+            self.lateral = stack.add(ComTask(PD(g.lateral_kp), np.zeros(3), axes="y", name="com_y"), priority=2,
+                                     weight=g.secondary_weight)
+            stack.add(AngularMomentumTask(axes="xz", damping=g.spin_damping, name="H_xz"), priority=2,
+                      weight=g.secondary_weight)
         for contact in contacts:
             stack.add(ForceRegularizationTask(contact.name), priority=3, weight=g.force_weight)
         self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure="previous")
         self.fz_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
         self.cop_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
-        self.base_frame = robot.model.names[1]  # the free-flyer joint's frame: the base
+        # the trunk: the free-flyer's frame, or the planar model's hip link
+        self.base_frame = robot.model.names[1] if robot.floating_base else "hip"
         self._reference_set = False
 
     def set_com_reference(self, com: np.ndarray) -> None:
         """CoM reference of the linear-momentum and lateral tasks (world) [m]."""
         self.linear.set_reference(com)
-        self.lateral.set_reference(com)
+        if self.lateral is not None:
+            self.lateral.set_reference(com)
         self._reference_set = True
 
     def angular_target(self, cop_x: float, fz: float) -> float:

@@ -1,5 +1,6 @@
 """Simulation: pybullet for the 3D robots, Pinocchio forward dynamics for the planar model."""
 
+from .planar import PlanarSim
 from .pybullet_sim import Push, PybulletSim, SensorWrench
 
-__all__ = ["Push", "PybulletSim", "SensorWrench"]
+__all__ = ["PlanarSim", "Push", "PybulletSim", "SensorWrench"]

@@ -129,6 +129,7 @@ class PybulletSim:
         p.setJointMotorControlArray(self.body, self.joint_ids, p.VELOCITY_CONTROL,
                                     forces=[0.0] * len(self.joint_ids), physicsClientId=c)
         self._foot_ids = set(self.feet.values())
+        self.min_height = 0.0
         self.hip_height = hip_height(robot)
 
     def _sim_urdf(self) -> str:
@@ -163,6 +164,7 @@ class PybulletSim:
         for jid, qj, vj in zip(self.joint_ids, s["joint_positions"], s["joint_velocities"]):
             p.resetJointState(self.body, jid, qj, vj, physicsClientId=c)
         self.time = 0.0
+        self.min_height = 0.6 * float(q[2])
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Pinocchio (q, v) of the simulated robot."""
@@ -237,14 +239,31 @@ class PybulletSim:
         points = self.p.getContactPoints(self.body, self.plane, physicsClientId=self.client)
         return [(cp[3], np.asarray(cp[6]), cp[9]) for cp in points]
 
-    def fallen(self, q: np.ndarray, min_height: float, max_tilt: float = 0.6) -> str | None:
-        """Why the robot counts as fallen, or None: base tilt [rad], base height, non-sole contact."""
+    def measure(self) -> tuple[np.ndarray, float]:
+        """CoP and total normal force from the ankle F/T sensors (foot weight removed)."""
+        from ..cop import cop_from_sensors
+
+        sensors = self.ft_sensors()
+        return cop_from_sensors(sensors, {side: self.foot_inertia(side) for side in sensors})
+
+    def reference_cop(self) -> np.ndarray:
+        """CoP from pybullet's own contact points (NaN when nothing touches)."""
+        from ..cop import cop_from_points
+
+        points = self.contact_points()
+        if not points or sum(f for _, _, f in points) <= 0:
+            return np.full(3, np.nan)
+        return cop_from_points(np.array([p for _, p, _ in points]), np.array([f for _, _, f in points]))
+
+    def fallen(self, q: np.ndarray, cop: np.ndarray | None = None, max_tilt: float = 0.6) -> str | None:
+        """Why the robot counts as fallen, or None: base tilt [rad], base height below
+        60 % of its height at reset, or a contact other than the soles."""
         R = quaternion_matrix(q[3:7])
         tilt = float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
         if tilt > max_tilt:
             return f"base tilted {tilt:.2f} rad"
-        if q[2] < min_height:
-            return f"base height {q[2]:.3f} m below {min_height:.3f} m"
+        if q[2] < self.min_height:
+            return f"base height {q[2]:.3f} m below {self.min_height:.3f} m"
         for link, _, force in self.contact_points():
             if link not in self._foot_ids and force > 0:
                 return f"link {link} touches the ground"

@@ -1,0 +1,118 @@
+"""The thesis's own planar setting: the sagittal 3-link model integrated with its
+own dynamics (Pinocchio's ABA), the foot welded to the ground, the push an
+external force on the hip link.
+
+The ground reaction is what holds the welded foot: the spatial force the world
+transmits through the ankle joint (Pinocchio's RNEA with the push as an
+external force). The CoP follows from it; the robot counts as fallen when the
+CoP leaves the sole (a real foot would then tip), when a joint leaves its
+limits, or when the normal force vanishes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from robots import Robot
+from robots.sagittal import ANKLE_HEIGHT
+
+from ..errors import ParameterError, StateError
+from .pybullet_sim import Push
+
+HIP_LINK = "hip"
+
+
+class PlanarSim:
+    """Semi-implicit Euler integration of a fixed-base robot under joint torques.
+
+    Args:
+        robot: the sagittal model (``robots.load("huron_sagittal")``).
+        dt: time step [s].
+        sole: (back, front) extent of the sole from the ankle [m].
+    """
+
+    def __init__(self, robot: Robot, dt: float = 1e-3, sole: tuple[float, float] = (0.050, 0.172)) -> None:
+        if robot.floating_base:
+            raise ParameterError("PlanarSim integrates fixed-base models; use PybulletSim for floating-base robots")
+        self.robot, self.model, self.dt = robot, robot.model, dt
+        self.data = self.model.createData()
+        self.sole = sole
+        self.hip_joint = self.model.frames[robot.frame_id(HIP_LINK)].parentJoint
+        self.time = 0.0
+        self.q = pin.neutral(self.model)
+        self.v = np.zeros(self.model.nv)
+        self._last_tau = np.zeros(self.model.nv)
+        self._last_fext = self._no_force()
+
+    def _no_force(self):
+        return [pin.Force.Zero() for _ in range(self.model.njoints)]
+
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
+        self.q = np.asarray(q, float).copy()
+        self.v = np.zeros(self.model.nv) if v is None else np.asarray(v, float).copy()
+        self.time = 0.0
+        self._last_tau = pin.computeGeneralizedGravity(self.model, self.data, self.q).copy()
+        self._last_fext = self._no_force()
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.q.copy(), self.v.copy()
+
+    def push_point(self, push: Push) -> np.ndarray:
+        """World point of a push: on the hip link, ``height`` above the hip joint by default."""
+        pin.forwardKinematics(self.model, self.data, self.q)
+        placement = self.data.oMi[self.hip_joint]
+        local = np.asarray(push.point, float) if push.point is not None else np.array([0.0, 0.0, push.height])
+        return placement.act(local)
+
+    def _external_forces(self, pushes) -> list:
+        fext = self._no_force()
+        for push in pushes:
+            if not push.active(self.time):
+                continue
+            force = np.asarray(push.force, float)
+            point = self.push_point(push)
+            world = pin.Force(force, np.cross(point, force))  # about the world origin
+            fext[self.hip_joint] += self.data.oMi[self.hip_joint].actInv(world)
+        return fext
+
+    def step(self, tau: np.ndarray, pushes: tuple[Push, ...] = ()) -> None:
+        tau = np.asarray(tau, float)
+        if tau.shape != (self.model.nv,) or not np.all(np.isfinite(tau)):
+            raise StateError(f"torques must be {self.model.nv} finite values, got {tau}")
+        fext = self._external_forces(pushes)
+        a = pin.aba(self.model, self.data, self.q, self.v, tau, fext)
+        self.v = self.v + a * self.dt
+        self.q = pin.integrate(self.model, self.q, self.v * self.dt)
+        self._last_tau, self._last_fext = tau, fext
+        self.time += self.dt
+
+    def ground_wrench(self) -> tuple[np.ndarray, np.ndarray]:
+        """Force and moment (about the world origin, on the sole plane) that the ground
+        applies through the welded foot, for the last step's torques and push."""
+        a = pin.aba(self.model, self.data, self.q, self.v, self._last_tau, self._last_fext)
+        pin.rnea(self.model, self.data, self.q, self.v, a, self._last_fext)
+        world = self.data.oMi[1].act(self.data.f[1])
+        return np.array(world.linear), np.array(world.angular)
+
+    def measure(self) -> tuple[np.ndarray, float]:
+        """CoP (x, y, 0) and normal force from the ground wrench."""
+        force, moment = self.ground_wrench()
+        if force[2] < 1.0:
+            raise StateError(f"normal force {force[2]:.3g} N: the foot would leave the ground")
+        return np.array([-moment[1] / force[2], moment[0] / force[2], 0.0]), float(force[2])
+
+    def reference_cop(self) -> np.ndarray:
+        return self.measure()[0]
+
+    def fallen(self, q: np.ndarray, cop: np.ndarray) -> str | None:
+        back, front = self.sole
+        if not -back <= cop[0] <= front:
+            return f"CoP at {cop[0]:.3f} m left the sole [{-back}, {front}]: the foot tips"
+        model = self.model
+        if np.any(q < model.lowerPositionLimit - 1e-6) or np.any(q > model.upperPositionLimit + 1e-6):
+            return "a joint left its limits"
+        return None
+
+
+__all__ = ["PlanarSim", "ANKLE_HEIGHT"]
