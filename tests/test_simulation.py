@@ -110,3 +110,39 @@ def test_quiet_standing_holds_still():
 def test_an_unrecoverable_push_is_detected_as_a_fall():
     m = run(_short("huge", pushes=(Push((400.0, 0, 0), 0.3, 0.2),), duration=2.0)).metrics
     assert m["fell"] and m["fall_reason"]
+
+
+def test_talos_legs_recovers_by_changing_the_robot_only():
+    pushes = (Push((60.0, 0, 0), 0.5, 0.1), Push((60.0, 0, 0), 1.5, 0.1))
+    m = run(_short("two-talos", robot="talos_legs", pushes=pushes, duration=3.0)).metrics
+    assert not m["fell"], m["fall_reason"]
+    assert m["robot"] == "talos_legs"
+
+
+def test_planar_model_ground_reaction_is_the_static_balance():
+    """Standing still on its own dynamics: the ground holds the weight under the CoM."""
+    from wbc.sim import PlanarSim
+
+    planar = robots.load("huron_sagittal")
+    sim = PlanarSim(planar)
+    q = np.array([0.05, -0.1, 0.08])
+    sim.reset(q)  # holds with gravity-compensating torques
+    cop, fz = sim.measure()
+    data = planar.model.createData()
+    com = pin.centerOfMass(planar.model, data, q)
+    assert fz == pytest.approx(planar.mass * 9.81, rel=1e-9)
+    assert cop[0] == pytest.approx(com[0], abs=1e-9)
+    sim.step(pin.computeGeneralizedGravity(planar.model, data, q))
+    assert np.allclose(sim.state()[0], q, atol=1e-12) and np.allclose(sim.state()[1], 0.0, atol=1e-12)
+
+
+def test_planar_push_moves_the_cop_forward():
+    from wbc.sim import PlanarSim
+
+    planar = robots.load("huron_sagittal")
+    sim = PlanarSim(planar)
+    sim.reset(np.zeros(3))
+    tau = pin.computeGeneralizedGravity(planar.model, planar.model.createData(), np.zeros(3))
+    sim.step(tau, (Push((80.0, 0.0, 0.0), 0.0, 0.1),))  # joints held: the push's moment reaches the ground
+    cop, _ = sim.measure()
+    assert cop[0] > 0.003  # forward, as Eq. 15 says (the joints yield, so less than the rigid-body shift)

@@ -19,6 +19,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import StateError
+from .vec3 import cross
 
 
 def cop_from_wrenches(positions: Sequence[np.ndarray], forces: Sequence[np.ndarray], torques: Sequence[np.ndarray],
@@ -57,7 +58,7 @@ def ground_wrench(sensor_position: np.ndarray, force: np.ndarray, torque: np.nda
     the weight, m g at the foot's CoM, is removed.
     """
     weight = foot_mass * np.asarray(gravity)
-    return force - weight, torque - np.cross(np.asarray(foot_com) - sensor_position, weight)
+    return force - weight, torque - cross(np.asarray(foot_com) - sensor_position, weight)
 
 
 def cop_from_sensors(sensors: dict, foot_inertia: dict, gravity=(0.0, 0.0, -9.81), compensate: bool = True,

@@ -85,8 +85,8 @@ class StandingGains:
     eps: float = 1.0
     fz_cutoff_hz: float = 20.0
     one_sided: bool = True
-    trunk_kp: float = 30.0
-    trunk_kd: float = 8.0
+    trunk_kp: float = 100.0
+    trunk_kd: float = 20.0
     lateral_kp: float = 20.0
     spin_damping: float = 10.0
     secondary_weight: float = 1e-2
@@ -154,8 +154,8 @@ class StandingPushRecovery:
                                      weight=g.secondary_weight)
             stack.add(AngularMomentumTask(axes="xz", damping=g.spin_damping, name="H_xz"), priority=2,
                       weight=g.secondary_weight)
-        for contact in contacts:
-            stack.add(ForceRegularizationTask(contact.name), priority=3, weight=g.force_weight)
+        for contact in contacts:  # spread the forces, at the posture's level (a level of its own costs a QP)
+            stack.add(ForceRegularizationTask(contact.name), priority=2, weight=g.force_weight)
         self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure="previous")
         self.fz_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
         self.cop_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)

@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from ..vec3 import cross
+
 
 def quaternion_matrix(xyzw) -> np.ndarray:
     """Rotation matrix of an (x, y, z, w) quaternion."""
@@ -40,7 +42,7 @@ def to_pinocchio(base_position, base_rotation, com_linear_world, angular_world, 
     R = np.asarray(base_rotation)
     omega = np.asarray(angular_world, float)
     offset_world = R @ np.asarray(inertial_position, float)
-    v_origin_world = np.asarray(com_linear_world, float) - np.cross(omega, offset_world)
+    v_origin_world = np.asarray(com_linear_world, float) - cross(omega, offset_world)
     quat = pin.Quaternion(R)
     q = np.concatenate([base_position, [quat.x, quat.y, quat.z, quat.w], joint_positions])
     v = np.concatenate([R.T @ v_origin_world, R.T @ omega, joint_velocities])
@@ -57,7 +59,7 @@ def from_pinocchio(q: np.ndarray, v: np.ndarray, inertial_position, inertial_xyz
     return {
         "com_position": q[:3] + offset_world,
         "com_xyzw": np.array([com_quat.x, com_quat.y, com_quat.z, com_quat.w]),
-        "linear_velocity": v_origin + np.cross(omega, offset_world),
+        "linear_velocity": v_origin + cross(omega, offset_world),
         "angular_velocity": omega,
         "joint_positions": q[7:],
         "joint_velocities": v[6:],

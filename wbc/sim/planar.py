@@ -18,6 +18,7 @@ from robots import Robot
 from robots.sagittal import ANKLE_HEIGHT
 
 from ..errors import ParameterError, StateError
+from ..vec3 import cross
 from .pybullet_sim import Push
 
 HIP_LINK = "hip"
@@ -72,7 +73,7 @@ class PlanarSim:
                 continue
             force = np.asarray(push.force, float)
             point = self.push_point(push)
-            world = pin.Force(force, np.cross(point, force))  # about the world origin
+            world = pin.Force(force, cross(point, force))  # about the world origin
             fext[self.hip_joint] += self.data.oMi[self.hip_joint].actInv(world)
         return fext
 
@@ -92,7 +93,7 @@ class PlanarSim:
         applies through the welded foot, for the last step's torques and push."""
         a = pin.aba(self.model, self.data, self.q, self.v, self._last_tau, self._last_fext)
         pin.rnea(self.model, self.data, self.q, self.v, a, self._last_fext)
-        world = self.data.oMi[1].act(self.data.f[1])
+        world = self.data.liMi[1].act(self.data.f[1])  # joint 1 hangs on the world: liMi[1] is its placement
         return np.array(world.linear), np.array(world.angular)
 
     def measure(self) -> tuple[np.ndarray, float]:

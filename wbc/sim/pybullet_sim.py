@@ -22,6 +22,7 @@ from robots import Robot
 from robots.urdf_tools import strip_massless_fixed_links
 
 from ..errors import ParameterError, StateError
+from ..vec3 import cross
 from .bridge import base_link_pose, from_pinocchio, quaternion_matrix, to_pinocchio
 
 
@@ -219,7 +220,7 @@ class PybulletSim:
             # reads the opposite, the foot's action on the leg, about the joint.
             R_com = quaternion_matrix(state[1])
             force = -R_com @ reaction[:3]
-            torque = -R_com @ reaction[3:] + np.cross(np.asarray(state[0]) - np.asarray(state[4]), force)
+            torque = -R_com @ reaction[3:] + cross(np.asarray(state[0]) - np.asarray(state[4]), force)
             if self.ft_noise[0] > 0:
                 force = force + self.rng.normal(0.0, self.ft_noise[0], 3)
             if self.ft_noise[1] > 0:
