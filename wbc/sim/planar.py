@@ -15,7 +15,6 @@ import numpy as np
 import pinocchio as pin
 
 from robots import Robot
-from robots.sagittal import ANKLE_HEIGHT
 
 from ..errors import ParameterError, StateError
 from ..vec3 import cross
@@ -115,5 +114,3 @@ class PlanarSim:
             return "a joint left its limits"
         return None
 
-
-__all__ = ["PlanarSim", "ANKLE_HEIGHT"]
