@@ -5,8 +5,8 @@ external force on the hip link.
 The ground reaction is what holds the welded foot: the spatial force the world
 transmits through the ankle joint (Pinocchio's RNEA with the push as an
 external force). The CoP follows from it; the robot counts as fallen when the
-CoP leaves the sole (a real foot would then tip), when a joint leaves its
-limits, or when the normal force vanishes.
+CoP leaves the sole (a real foot would then tip) or the normal force vanishes.
+Joint limits are inelastic stops, as in the 3D simulation.
 """
 
 from __future__ import annotations
@@ -84,8 +84,19 @@ class PlanarSim:
         a = pin.aba(self.model, self.data, self.q, self.v, tau, fext)
         self.v = self.v + a * self.dt
         self.q = pin.integrate(self.model, self.q, self.v * self.dt)
+        self._joint_stops()
         self._last_tau, self._last_fext = tau, fext
         self.time += self.dt
+
+    def _joint_stops(self) -> None:
+        """Inelastic joint stops at the position limits, as pybullet enforces them in 3D
+        (the impact's own torque is not part of the ground wrench)."""
+        lo, hi = self.model.lowerPositionLimit, self.model.upperPositionLimit
+        below, above = self.q < lo, self.q > hi
+        if below.any() or above.any():
+            self.q = np.clip(self.q, lo, hi)
+            self.v[below & (self.v < 0)] = 0.0
+            self.v[above & (self.v > 0)] = 0.0
 
     def ground_wrench(self) -> tuple[np.ndarray, np.ndarray]:
         """Force and moment (about the world origin, on the sole plane) that the ground
@@ -103,14 +114,15 @@ class PlanarSim:
         return np.array([-moment[1] / force[2], moment[0] / force[2], 0.0]), float(force[2])
 
     def reference_cop(self) -> np.ndarray:
-        return self.measure()[0]
+        """The same CoP (this model has no separate contact points); NaN without normal force."""
+        try:
+            return self.measure()[0]
+        except StateError:
+            return np.full(3, np.nan)
 
     def fallen(self, q: np.ndarray, cop: np.ndarray) -> str | None:
         back, front = self.sole
         if not -back <= cop[0] <= front:
             return f"CoP at {cop[0]:.3f} m left the sole [{-back}, {front}]: the foot tips"
-        model = self.model
-        if np.any(q < model.lowerPositionLimit - 1e-6) or np.any(q > model.upperPositionLimit + 1e-6):
-            return "a joint left its limits"
         return None
 
