@@ -39,7 +39,24 @@ def _run(args) -> int:
     from .thesis import get
 
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver)
-    result = run(scenario)
+    viewer = None
+    if args.viewer or args.record:
+        import robots
+        from wbc.viewer import MeshcatViewer
+
+        viewer = MeshcatViewer(robots.load(scenario.robot), fps=args.fps, record=bool(args.record))
+        print(f"meshcat viewer: {viewer.url}", flush=True)
+    try:
+        result = run(scenario, viewer=viewer)
+        if viewer is not None:
+            fps = viewer.displayed_fps()
+            result.metrics["viewer_fps"] = fps
+            print(f"  viewer: {viewer.frames} frames, {fps:.1f} frames per wall second" if fps else "  viewer: no frame")
+            if args.record:
+                print(f"  recording: {viewer.save_html(args.record)}")
+    finally:
+        if viewer is not None:
+            viewer.close()
     out_dir = save_run(result, args.out)
     m = result.metrics
     status = f"FELL ({m['fall_reason']})" if m["fell"] else "recovered"
@@ -67,6 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--approach", type=int, choices=[1, 2], default=None)
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
+    run.add_argument("--viewer", action="store_true", help="show the run live in Meshcat (prints the URL)")
+    run.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML animation of the run")
+    run.add_argument("--fps", type=float, default=30.0, help="viewer display rate [frames per simulated second]")
     run.set_defaults(func=_run)
     demo = sub.add_parser("demo", help="standing-balance demo on the model (no simulator)")
     demo.add_argument("--robot", default="huron", choices=["huron", "talos_legs"])

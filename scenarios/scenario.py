@@ -13,10 +13,12 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import pinocchio as pin
 
 import robots
 from wbc.errors import ParameterError, StateError, WbcError
 from wbc.sim import PlanarSim, Push, PybulletSim
+from wbc.viewer import Frame
 
 from .controllers import StandingGains, StandingPushRecovery
 from .metrics import compute_metrics
@@ -63,7 +65,8 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
 
     3D robots run in pybullet; the sagittal model (``robot="huron_sagittal"``)
     runs on its own dynamics (:class:`~wbc.sim.PlanarSim`). ``viewer``, if
-    given, is called as ``viewer(t, q, info)`` after each control step.
+    given, is a :class:`~wbc.viewer.MeshcatViewer` of the same robot: it is
+    shown a frame whenever one is due at its display rate.
     """
     robot = robots.load(scenario.robot)
     dt = 1e-3
@@ -74,6 +77,31 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
         return _simulate(scenario, robot, sim, dt, viewer)
     finally:
         sim.close()
+
+
+def _frame(controller, sim, scenario: Scenario, q, cop, t, info) -> Frame:
+    """What the viewer shows now: CoM, its reference, CoP, contact forces and the push."""
+    state = controller.state
+    forces = []
+    for name, contact in controller.stack.contacts.items():
+        for fid, force in zip(contact.point_frames, info.solution.force(name)):
+            forces.append((state.frame(fid).position.copy(), force.copy()))
+    reference = state.com.copy()
+    reference[0] = controller.linear.position[0]
+    active = [p for p in scenario.pushes if p.active(t)]
+    push = (sim.push_point(active[0]), np.asarray(active[0].force, float)) if active else None
+    return Frame(q=q, com=state.com.copy(), com_ref=reference, cop=cop, forces=forces, push=push)
+
+
+def support_polygon(robot, q) -> np.ndarray:
+    """Convex hull (in order, on the ground) of the sole corners at configuration q."""
+    from scipy.spatial import ConvexHull
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    corners = np.array([data.oMf[robot.frame_id(c)].translation for side in robot.feet for c in robot.corner_frames(side)])
+    hull = ConvexHull(corners[:, :2])
+    return corners[hull.vertices]
 
 
 def _ankle_x(robot, state, q0) -> float:
@@ -92,6 +120,8 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         sim.time = 0.0
     controller = StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
                                       home=_home_posture(robot), dt=dt)
+    if viewer is not None and robot.feet:
+        viewer.set_support_polygon(support_polygon(robot, q0))
     steps = int(round(scenario.duration / dt))
     ankle_x = _ankle_x(robot, controller.state, q0)
     names = ("t", "com", "cop", "cop_contacts", "tau", "q", "h_y_des", "l_x_des", "surface", "fz", "push",
@@ -127,8 +157,8 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["push"].append(float(any(p.active(t) for p in scenario.pushes)))
         log["violation"].append(max([0.0] + [a for _, a in info.solution.violations(1e-6)]))
         log["qp_ok"].append(float(info.solution.ok))
-        if viewer is not None:
-            viewer(t, q, info)
+        if viewer is not None and viewer.due(t):
+            viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info))
         if k % 10 == 0:
             reason = sim.fallen(q, cop)
             if reason:

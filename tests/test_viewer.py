@@ -1,0 +1,101 @@
+"""The Meshcat viewer: a recorded run opens in headless Chromium with the robot in the scene."""
+
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import robots
+from scenarios import Push, Scenario, run
+from wbc.viewer import MeshcatViewer, ViewerError
+
+BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+PROBE = """<script>
+window.addEventListener('load', function () { setTimeout(function () {
+  var names = [];
+  (function walk(node, path) {
+    var children = node.children || {};
+    Object.keys(children).forEach(function (k) { names.push(path + '/' + k); walk(children[k], path + '/' + k); });
+  })(viewer.scene_tree, '');
+  var pre = document.createElement('pre'); pre.id = 'scene-tree'; pre.textContent = names.join('\\n');
+  document.body.appendChild(pre);
+}, 300); });
+</script>"""
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    out = tmp_path_factory.mktemp("viewer")
+    scenario = Scenario("viewer", pushes=(Push((80.0, 0.0, 0.0), 0.1, 0.1),), duration=0.4)
+    viewer = MeshcatViewer(robots.load("huron"), fps=30.0, record=True)
+    try:
+        result = run(scenario, viewer=viewer)
+        path = viewer.save_html(str(out / "run.html"))
+    finally:
+        viewer.close()
+    return path, viewer, result, scenario
+
+
+def test_recording_is_self_contained_and_the_server_is_gone(recording):
+    path, viewer, _, _ = recording
+    html = open(path).read()
+    assert "MeshCat.Viewer" in html and "http://" not in html.split("<script>")[0]
+    assert viewer.frames == pytest.approx(0.4 * 30, abs=1)
+    assert viewer.vis.window.server_proc.poll() is not None  # no server left behind
+
+
+def test_viewer_does_not_change_the_run(recording):
+    _, _, with_viewer, scenario = recording
+    without = run(scenario)
+    for key in ("fell", "cop_peak_m", "com_peak_m", "steady_state_com_error_m"):
+        assert with_viewer.metrics[key] == without.metrics[key]
+
+
+def _browser(*args, timeout=90):
+    if BROWSER is None:
+        if os.environ.get("WBC_REQUIRE_BROWSER"):
+            pytest.fail("chromium is required (WBC_REQUIRE_BROWSER is set) but not installed")
+        pytest.skip("Debian's chromium is not installed")
+    profile = os.path.join(os.path.dirname(args[-1].removeprefix("file://")), "profile")
+    cmd = [BROWSER, *FLAGS, f"--user-data-dir={profile}", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+
+def test_recording_renders_in_headless_chromium(recording, tmp_path):
+    path, _, _, _ = recording
+    shot = tmp_path / "shot.png"
+    _browser("--window-size=800,600", "--virtual-time-budget=3000", f"--screenshot={shot}", f"file://{path}")
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(str(shot))[..., :3]
+    assert pixels.shape[:2] == (600, 800)
+    assert pixels.std() > 0.05  # not a blank page
+    # the robot is drawn: grey/blue link pixels in the middle column, where a blank scene has sky and floor only
+    centre = pixels[80:320, 360:440]
+    assert np.mean(np.abs(centre - np.median(pixels[80:320, :80], axis=(0, 1)))) > 0.05
+
+
+def test_scene_tree_holds_the_robot_and_markers(recording, tmp_path):
+    path, _, _, _ = recording
+    probe = tmp_path / "probe.html"
+    probe.write_text(open(path).read().replace("</body>", PROBE + "</body>"))
+    dom = _browser("--virtual-time-budget=5000", "--dump-dom", f"file://{probe}").stdout
+    assert 'id="scene-tree"' in dom
+    tree = dom.split('id="scene-tree">')[1].split("</pre>")[0].split("\n")
+    assert "/meshcat/huron/visuals/pelvis_0" in tree
+    assert any(n.startswith("/meshcat/huron/visuals/l_foot") for n in tree)
+    for marker in ("com", "cop", "push", "support", "forces/0"):
+        assert f"/meshcat/markers/{marker}" in tree
+
+
+def test_saving_without_recording_is_an_error():
+    viewer = MeshcatViewer(robots.load("huron"), record=False)
+    try:
+        with pytest.raises(ViewerError, match="not recording"):
+            viewer.save_html("/tmp/never.html")
+    finally:
+        viewer.close()

@@ -1,0 +1,215 @@
+"""Meshcat viewer: the robot and its balance quantities, live and recorded.
+
+The robot's visual geometry is drawn by Pinocchio's ``MeshcatVisualizer``
+(primitive shapes for HURON, meshes for Talos). Markers: the CoM and its
+ground projection, the CoM reference, the measured CoP, the support polygon,
+one arrow per contact force and the push while it acts. Updates go out at a
+display rate (``fps``), independent of the 1 kHz control loop; ``record``
+keeps every displayed frame in a Meshcat animation that :meth:`save_html`
+writes as one self-contained HTML file (no server needed to open it).
+
+The Meshcat server is a subprocess of this one; :meth:`close` ends it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from robots import Robot
+
+from .errors import WbcError
+
+COLORS = {"com": 0xE6550D, "com_ref": 0x31A354, "cop": 0x3182BD, "force": 0x756BB1, "push": 0xD62728,
+          "polygon": 0x222222}
+FORCE_SCALE = 0.002  # m per N
+PUSH_SCALE = 0.004
+
+
+class ViewerError(WbcError, RuntimeError):
+    """The viewer could not start (port taken, no meshcat server)."""
+
+
+@dataclass
+class Frame:
+    """What one displayed frame shows (world coordinates)."""
+
+    q: np.ndarray
+    com: np.ndarray | None = None
+    com_ref: np.ndarray | None = None
+    cop: np.ndarray | None = None
+    support: np.ndarray | None = None  # k x 3 polygon corners, in order
+    forces: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)  # (point, force)
+    push: tuple[np.ndarray, np.ndarray] | None = None
+    text: str = ""
+
+
+def _arrow_transform(start: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """Homogeneous transform that maps a unit y-axis cylinder [-0.5, 0.5] onto start → start + vector."""
+    length = float(np.linalg.norm(vector))
+    T = np.eye(4)
+    if length < 1e-9:
+        T[:3, :3] *= 1e-6
+        T[:3, 3] = start
+        return T
+    axis = vector / length
+    rotation = pin.Quaternion.FromTwoVectors(np.array([0.0, 1.0, 0.0]), axis).toRotationMatrix()
+    T[:3, :3] = rotation @ np.diag([1.0, length, 1.0])
+    T[:3, 3] = start + 0.5 * vector
+    return T
+
+
+class MeshcatViewer:
+    """Draw a robot in Meshcat and follow a run.
+
+    Args:
+        robot: the robot (its URDF gives the visual geometry).
+        fps: display rate [frames per simulated second].
+        record: keep the frames for :meth:`save_html`.
+        zmq_url: an existing meshcat server; None starts one.
+        max_forces: contact-force arrows drawn at most.
+    """
+
+    def __init__(self, robot: Robot, fps: float = 30.0, record: bool = False, zmq_url: str | None = None,
+                 max_forces: int = 8) -> None:
+        import meshcat
+        import meshcat.geometry as g
+        from meshcat.animation import Animation
+        from pinocchio.visualize import MeshcatVisualizer
+
+        self.g = g
+        self.robot = robot
+        self.period = 1.0 / fps
+        self.record = record
+        try:
+            self.vis = meshcat.Visualizer(zmq_url=zmq_url)
+        except Exception as exc:  # zmq raises its own errors for a taken port or a dead server
+            raise ViewerError(f"cannot start or reach a meshcat server ({exc})") from exc
+        self.url = self.vis.url()
+        visual = robot.visual_model
+        if visual is None:
+            visual = pin.buildGeomFromUrdf(robot.model, robot.description.urdf, pin.GeometryType.VISUAL,
+                                           package_dirs=list(robot.description.package_dirs))
+        self.visual_model = visual
+        self.visual_data = visual.createData()
+        self.data = robot.model.createData()
+        self.viz = MeshcatVisualizer(robot.model, visual, visual)
+        self.viz.initViewer(viewer=self.vis)
+        self.viz.loadViewerModel(rootNodeName=robot.name)
+        self._setup_markers(max_forces)
+        self.animation = Animation(default_framerate=fps) if record else None
+        self.frames = 0
+        self._last_time = -np.inf
+        self._wall_start = time.perf_counter()
+        self.display_times: list[float] = []
+
+    def _setup_markers(self, max_forces: int) -> None:
+        g, vis = self.g, self.vis
+        material = lambda color, opacity=1.0: g.MeshLambertMaterial(color=color, opacity=opacity)  # noqa: E731
+        vis["markers/com"].set_object(g.Sphere(0.03), material(COLORS["com"]))
+        vis["markers/com_ground"].set_object(g.Cylinder(0.004, 0.03), material(COLORS["com"], 0.8))
+        vis["markers/com_ref"].set_object(g.Sphere(0.02), material(COLORS["com_ref"], 0.7))
+        vis["markers/cop"].set_object(g.Cylinder(0.006, 0.035), material(COLORS["cop"]))
+        self.n_forces = max_forces
+        for i in range(max_forces):
+            vis[f"markers/forces/{i}"].set_object(g.Cylinder(1.0, 0.006), material(COLORS["force"], 0.9))
+        vis["markers/push"].set_object(g.Cylinder(1.0, 0.012), material(COLORS["push"]))
+        vis["markers/ground"].set_object(g.Box([3.0, 3.0, 0.002]), material(0xDDDDDD, 0.5))
+        vis["markers/ground"].set_transform(pin.SE3(np.eye(3), np.array([0, 0, -0.001])).homogeneous)
+
+    def due(self, t: float) -> bool:
+        """True when a frame at simulated time t is due (display rate)."""
+        return t - self._last_time >= self.period - 1e-9
+
+    def show(self, t: float, frame: Frame) -> None:
+        """Display (and record) one frame if it is due."""
+        if not self.due(t):
+            return
+        self._last_time = t
+        transforms = self._transforms(frame)
+        if self.animation is not None:
+            with self.animation.at_frame(self.vis, self.frames) as target:
+                for path, T in transforms.items():
+                    target[path].set_transform(T)
+        for path, T in transforms.items():
+            self.vis[path].set_transform(T)
+        self.frames += 1
+        self.display_times.append(time.perf_counter())
+
+    def _transforms(self, frame: Frame) -> dict[str, np.ndarray]:
+        model = self.robot.model
+        pin.forwardKinematics(model, self.data, frame.q)
+        pin.updateGeometryPlacements(model, self.data, self.visual_model, self.visual_data)
+        out = {}
+        for i, geom in enumerate(self.visual_model.geometryObjects):
+            T = self.visual_data.oMg[i].homogeneous.copy()
+            T[:3, :3] = T[:3, :3] @ np.diag(geom.meshScale)
+            out[self.viz.getViewerNodeName(geom, pin.GeometryType.VISUAL)] = T
+        hidden = np.diag([1e-6, 1e-6, 1e-6, 1.0])
+
+        def at(point, rotate_to_z=False):
+            T = np.eye(4)
+            if rotate_to_z:  # meshcat cylinders are along y
+                T[:3, :3] = pin.rpy.rpyToMatrix(np.pi / 2, 0, 0)
+            T[:3, 3] = point
+            return T
+
+        out["markers/com"] = at(frame.com) if frame.com is not None else hidden
+        out["markers/com_ground"] = at([frame.com[0], frame.com[1], 0.0], True) if frame.com is not None else hidden
+        out["markers/com_ref"] = at(frame.com_ref) if frame.com_ref is not None else hidden
+        out["markers/cop"] = at(frame.cop, True) if frame.cop is not None and np.all(np.isfinite(frame.cop)) else hidden
+        for i in range(self.n_forces):
+            if i < len(frame.forces):
+                point, force = frame.forces[i]
+                out[f"markers/forces/{i}"] = _arrow_transform(np.asarray(point), FORCE_SCALE * np.asarray(force))
+            else:
+                out[f"markers/forces/{i}"] = hidden
+        if frame.push is not None:
+            point, force = frame.push
+            out["markers/push"] = _arrow_transform(np.asarray(point) - PUSH_SCALE * np.asarray(force),
+                                                   PUSH_SCALE * np.asarray(force))
+        else:
+            out["markers/push"] = hidden
+        return out
+
+    def set_support_polygon(self, corners: np.ndarray) -> None:
+        """Draw the support polygon (k x 3 corners in order, closed)."""
+        g = self.g
+        points = np.vstack([corners, corners[:1]]).T.astype(np.float32)
+        self.vis["markers/support"].set_object(g.Line(g.PointsGeometry(points),
+                                                      g.LineBasicMaterial(color=COLORS["polygon"], linewidth=3)))
+
+    def displayed_fps(self) -> float | None:
+        """Frames actually sent per wall-clock second."""
+        if len(self.display_times) < 2:
+            return None
+        return (len(self.display_times) - 1) / (self.display_times[-1] - self.display_times[0])
+
+    def save_html(self, path: str) -> str:
+        """Write the recorded run as a self-contained HTML animation."""
+        if self.animation is None:
+            raise ViewerError("this viewer was not recording: create it with record=True")
+        self.vis.set_animation(self.animation, play=True, repetitions=1)
+        html = self.vis.static_html()
+        with open(path, "w") as f:
+            f.write(html)
+        return path
+
+    def close(self) -> None:
+        """End the meshcat server this viewer started (if any)."""
+        proc = getattr(self.vis.window, "server_proc", None)
+        if proc is not None and proc.poll() is None:
+            proc.terminate()
+            try:
+                proc.wait(timeout=5)
+            except Exception:
+                proc.kill()
+
+    def __enter__(self) -> "MeshcatViewer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
