@@ -40,7 +40,7 @@ in the thesis (hip strategy).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -109,14 +109,13 @@ class StepInfo:
     l_x_desired: float
     sliding_surface: float
     fz_filtered: float
-    violations: list = field(default_factory=list)
 
 
 class StandingPushRecovery:
-    """Momentum control on top, posture recovery below, on a floating-base robot.
+    """Momentum control on top, posture recovery below.
 
     Args:
-        robot: a floating-base biped with two feet.
+        robot: a floating-base biped with two feet, or the fixed-base planar model.
         approach: 1 (Eq. 41) or 2 (Eq. 42) for Ḣ_y,des.
         solver: ``"nullspace"`` or ``"hqp"``.
         gains: :class:`StandingGains` (thesis Table 3 by default).
@@ -171,7 +170,7 @@ class StandingPushRecovery:
         self._reference_set = True
 
     def angular_target(self, cop_x: float, fz: float) -> float:
-        """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus posture feedback.
+        """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus trunk feedback.
 
         Departure from the thesis. With L̇_x and Ḣ_y both pinned on top, one
         sagittal motion keeps both at their targets while the trunk pitches:
