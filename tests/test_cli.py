@@ -1,0 +1,45 @@
+"""The ``wbc`` command line: list, run (metrics.json keys, log, plots), bench, errors."""
+
+import json
+
+import numpy as np
+import pytest
+
+from scenarios.cli import main
+
+KEYS = ("fell", "cop_peak_m", "com_peak_m", "recovery_time_s", "steady_state_cop_error_m",
+        "steady_state_com_error_m", "peak_torque_nm", "chattering_index", "sim_seconds", "wall_seconds")
+
+
+def test_list_names_the_thesis_scenarios(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("thesis-80N-approach1", "thesis-80N-approach2", "thesis-80N-0.2m", "thesis-two-60N",
+                 "thesis-45N", "thesis-75N"):
+        assert name in out
+
+
+def test_run_writes_metrics_log_and_plots(tmp_path, capsys):
+    assert main(["run", "quiet-standing", "--out", str(tmp_path)]) == 0
+    folder = tmp_path / "quiet-standing"
+    metrics = json.loads((folder / "metrics.json").read_text())
+    for key in KEYS:
+        assert key in metrics
+    assert metrics["fell"] is False and metrics["sim_seconds"] == pytest.approx(3.0, abs=2e-3)
+    assert set(metrics["peak_torque_nm"]) >= {"l_knee", "r_ankle_pitch"}
+    log = np.load(folder / "log.npz")
+    assert log["tau"].shape == (3000, 12) and log["cop"].shape == (3000, 3)
+    for plot in ("torques.png", "joint_angles.png", "cop.png", "com.png"):
+        assert (folder / plot).stat().st_size > 10_000
+    assert "recovered" in capsys.readouterr().out
+
+
+def test_bench_prints_json(capsys):
+    assert main(["bench", "--steps", "50", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["step"]["median_us"] > 0 and report["step"]["p99_us"] >= report["step"]["median_us"]
+
+
+def test_unknown_scenario_is_a_clear_error(capsys):
+    assert main(["run", "no-such-push"]) == 2
+    assert "unknown scenario 'no-such-push'" in capsys.readouterr().err
