@@ -3,8 +3,10 @@
 The robot's visual geometry is drawn by Pinocchio's ``MeshcatVisualizer``
 (primitive shapes for HURON, meshes for Talos). Markers: the CoM and its
 ground projection, the CoM reference, the measured CoP, the support polygon,
-one arrow per contact force and the push while it acts. Updates go out at a
-display rate (``fps``), independent of the 1 kHz control loop; ``record``
+one arrow per contact force and the push while it acts, and a status panel
+with the simulated time and the real-time factor. Updates go out at a display
+rate (``fps`` frames per simulated second), independent of the 1 kHz control
+loop; ``record``
 keeps every displayed frame in a Meshcat animation that :meth:`save_html`
 writes as one self-contained HTML file (no server needed to open it).
 
@@ -26,6 +28,7 @@ from .errors import WbcError
 COLORS = {"com": 0xE6550D, "com_ref": 0x31A354, "cop": 0x3182BD, "force": 0x756BB1, "push": 0xD62728,
           "polygon": 0x222222}
 FORCE_SCALE = 0.002  # m per N
+STATUS_PERIOD = 0.5  # wall seconds between refreshes of the status panel
 PUSH_SCALE = 0.004
 
 
@@ -104,6 +107,7 @@ class MeshcatViewer:
         self.frames = 0
         self._last_time = -np.inf
         self._wall_start = time.perf_counter()
+        self._status_time = -np.inf
         self.display_times: list[float] = []
 
     def _setup_markers(self, max_forces: int) -> None:
@@ -137,7 +141,12 @@ class MeshcatViewer:
         for path, T in transforms.items():
             self.vis[path].set_transform(T)
         self.frames += 1
-        self.display_times.append(time.perf_counter())
+        now = time.perf_counter()
+        self.display_times.append(now)
+        if now - self._status_time >= STATUS_PERIOD:
+            self._status_time = now
+            rate = t / (now - self._wall_start) if now > self._wall_start else 0.0
+            self.set_status(f"t = {t:5.2f} s   real-time factor {rate:4.2f}   {frame.text}")
 
     def _transforms(self, frame: Frame) -> dict[str, np.ndarray]:
         model = self.robot.model
@@ -174,6 +183,21 @@ class MeshcatViewer:
         else:
             out["markers/push"] = hidden
         return out
+
+    def set_status(self, text: str) -> None:
+        """Show a line of text on a panel above the robot (rendered to a texture: Meshcat has no text)."""
+        from io import BytesIO
+
+        from PIL import Image, ImageDraw, ImageFont
+
+        image = Image.new("RGB", (1024, 96), (250, 250, 250))
+        ImageDraw.Draw(image).text((16, 24), text, fill=(20, 20, 20), font=ImageFont.load_default(size=40))
+        buffer = BytesIO()
+        image.save(buffer, format="PNG")
+        g = self.g
+        texture = g.ImageTexture(image=g.PngImage(buffer.getvalue()))
+        self.vis["markers/status"].set_object(g.Box([0.002, 1.2, 0.1125]), g.MeshBasicMaterial(map=texture))
+        self.vis["markers/status"].set_transform(pin.SE3(np.eye(3), np.array([0.0, 0.0, 1.75])).homogeneous)
 
     def set_support_polygon(self, corners: np.ndarray) -> None:
         """Draw the support polygon (k x 3 corners in order, closed)."""
