@@ -99,3 +99,15 @@ def test_saving_without_recording_is_an_error():
             viewer.save_html("/tmp/never.html")
     finally:
         viewer.close()
+
+
+def test_live_view_keeps_a_wall_clock_rate():
+    viewer = MeshcatViewer(robots.load("huron"), fps=20.0)  # live: frames per wall second
+    try:
+        assert viewer.clock == "wall"
+        run(Scenario("live", duration=0.5), viewer=viewer)
+        assert viewer.displayed_fps() == pytest.approx(20.0, rel=0.25)
+        with pytest.raises(ViewerError, match="clock"):
+            MeshcatViewer(robots.load("huron"), record=True, clock="wall")
+    finally:
+        viewer.close()

@@ -70,14 +70,17 @@ class MeshcatViewer:
 
     Args:
         robot: the robot (its URDF gives the visual geometry).
-        fps: display rate [frames per simulated second].
+        fps: display rate [frames per second of ``clock``].
         record: keep the frames for :meth:`save_html`.
+        clock: ``"sim"`` (frames per simulated second: a recording plays back at
+            true speed) or ``"wall"`` (frames per wall second: a smooth live view
+            whatever the real-time factor). Default: ``"sim"`` when recording.
         zmq_url: an existing meshcat server; None starts one.
         max_forces: contact-force arrows drawn at most.
     """
 
     def __init__(self, robot: Robot, fps: float = 30.0, record: bool = False, zmq_url: str | None = None,
-                 max_forces: int = 8) -> None:
+                 max_forces: int = 8, clock: str | None = None) -> None:
         import meshcat
         import meshcat.geometry as g
         from meshcat.animation import Animation
@@ -87,6 +90,11 @@ class MeshcatViewer:
         self.robot = robot
         self.period = 1.0 / fps
         self.record = record
+        self.clock = clock or ("sim" if record else "wall")
+        if self.clock not in ("sim", "wall"):
+            raise ViewerError(f"clock must be 'sim' or 'wall', got {self.clock!r}")
+        if self.clock == "wall" and record:
+            raise ViewerError("a recording needs clock='sim' (its frames are played back at simulated time)")
         try:
             self.vis = meshcat.Visualizer(zmq_url=zmq_url)
         except Exception as exc:  # zmq raises its own errors for a taken port or a dead server
@@ -124,15 +132,18 @@ class MeshcatViewer:
         vis["markers/ground"].set_object(g.Box([3.0, 3.0, 0.002]), material(0xDDDDDD, 0.5))
         vis["markers/ground"].set_transform(pin.SE3(np.eye(3), np.array([0, 0, -0.001])).homogeneous)
 
+    def _now(self, t: float) -> float:
+        return t if self.clock == "sim" else time.perf_counter()
+
     def due(self, t: float) -> bool:
-        """True when a frame at simulated time t is due (display rate)."""
-        return t - self._last_time >= self.period - 1e-9
+        """True when a frame is due at simulated time t (display rate on the viewer's clock)."""
+        return self._now(t) - self._last_time >= self.period - 1e-9
 
     def show(self, t: float, frame: Frame) -> None:
         """Display (and record) one frame if it is due."""
         if not self.due(t):
             return
-        self._last_time = t
+        self._last_time = self._now(t)
         transforms = self._transforms(frame)
         if self.animation is not None:
             with self.animation.at_frame(self.vis, self.frames) as target:
