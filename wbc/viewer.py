@@ -10,11 +10,16 @@ loop; ``record``
 keeps every displayed frame in a Meshcat animation that :meth:`save_html`
 writes as one self-contained HTML file (no server needed to open it).
 
-The Meshcat server is a subprocess of this one; :meth:`close` ends it.
+Sending is done by a background thread that always takes the newest frame
+(older ones are dropped), so the control loop never waits on Meshcat's
+synchronous zmq round trips. The Meshcat server is a subprocess of this one;
+:meth:`close` ends it.
 """
 
 from __future__ import annotations
 
+import queue
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -111,6 +116,9 @@ class MeshcatViewer:
         self.viz.initViewer(viewer=self.vis)
         self.viz.loadViewerModel(rootNodeName=robot.name)
         self._setup_markers(max_forces)
+        self._outbox: queue.Queue = queue.Queue(maxsize=1)
+        self._sender = threading.Thread(target=self._send_frames, name="meshcat-sender", daemon=True)
+        self._sender.start()
         self.animation = Animation(default_framerate=fps) if record else None
         self.frames = 0
         self._last_time = -np.inf
@@ -149,15 +157,37 @@ class MeshcatViewer:
             with self.animation.at_frame(self.vis, self.frames) as target:
                 for path, T in transforms.items():
                     target[path].set_transform(T)
-        for path, T in transforms.items():
-            self.vis[path].set_transform(T)
         self.frames += 1
         now = time.perf_counter()
-        self.display_times.append(now)
+        status = None
         if now - self._status_time >= STATUS_PERIOD:
             self._status_time = now
             rate = t / (now - self._wall_start) if now > self._wall_start else 0.0
-            self.set_status(f"t = {t:5.2f} s   real-time factor {rate:4.2f}   {frame.text}")
+            status = f"t = {t:5.2f} s   real-time factor {rate:4.2f}   {frame.text}"
+        self._post((transforms, status))
+
+    def _post(self, item) -> None:
+        """Hand the newest frame to the sender, dropping one it has not taken yet."""
+        try:
+            self._outbox.put_nowait(item)
+        except queue.Full:
+            try:
+                self._outbox.get_nowait()
+            except queue.Empty:
+                pass
+            self._outbox.put_nowait(item)
+
+    def _send_frames(self) -> None:
+        while True:
+            item = self._outbox.get()
+            if item is None:
+                return
+            transforms, status = item
+            for path, T in transforms.items():
+                self.vis[path].set_transform(T)
+            if status is not None:
+                self.set_status(status)
+            self.display_times.append(time.perf_counter())
 
     def _transforms(self, frame: Frame) -> dict[str, np.ndarray]:
         model = self.robot.model
@@ -218,15 +248,21 @@ class MeshcatViewer:
                                                       g.LineBasicMaterial(color=COLORS["polygon"], linewidth=3)))
 
     def displayed_fps(self) -> float | None:
-        """Frames actually sent per wall-clock second."""
+        """Frames actually sent to Meshcat per wall-clock second."""
         if len(self.display_times) < 2:
             return None
         return (len(self.display_times) - 1) / (self.display_times[-1] - self.display_times[0])
+
+    def _stop_sender(self) -> None:
+        if self._sender.is_alive():
+            self._post(None)
+            self._sender.join(timeout=10)
 
     def save_html(self, path: str) -> str:
         """Write the recorded run as a self-contained HTML animation."""
         if self.animation is None:
             raise ViewerError("this viewer was not recording: create it with record=True")
+        self._stop_sender()
         self.vis.set_animation(self.animation, play=True, repetitions=1)
         html = self.vis.static_html()
         with open(path, "w") as f:
@@ -234,7 +270,8 @@ class MeshcatViewer:
         return path
 
     def close(self) -> None:
-        """End the meshcat server this viewer started (if any)."""
+        """Stop sending and end the meshcat server this viewer started (if any)."""
+        self._stop_sender()
         proc = getattr(self.vis.window, "server_proc", None)
         if proc is not None and proc.poll() is None:
             proc.terminate()
