@@ -3,6 +3,7 @@
 import os
 import shutil
 import subprocess
+import tempfile
 
 import numpy as np
 import pytest
@@ -14,16 +15,19 @@ from wbc.viewer import MeshcatViewer, ViewerError
 BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+# Lists Meshcat's scene tree into the DOM once the robot is in it (polled: Meshcat
+# decodes the recorded commands asynchronously).
 PROBE = """<script>
-window.addEventListener('load', function () { setTimeout(function () {
+(function probe(tries) {
   var names = [];
   (function walk(node, path) {
     var children = node.children || {};
     Object.keys(children).forEach(function (k) { names.push(path + '/' + k); walk(children[k], path + '/' + k); });
   })(viewer.scene_tree, '');
+  if (names.indexOf('/meshcat/markers') < 0 && tries > 0) { setTimeout(function () { probe(tries - 1); }, 100); return; }
   var pre = document.createElement('pre'); pre.id = 'scene-tree'; pre.textContent = names.join('\\n');
   document.body.appendChild(pre);
-}, 300); });
+})(30);
 </script>"""
 
 
@@ -55,20 +59,27 @@ def test_viewer_does_not_change_the_run(recording):
         assert with_viewer.metrics[key] == without.metrics[key]
 
 
-def _browser(*args, timeout=90):
+def _browser(*args, attempts=2, timeout=45):
+    """Run headless Chromium with a fresh profile, retrying once if it hangs (seen with
+    ``--virtual-time-budget`` and a screenshot of Meshcat's render loop)."""
     if BROWSER is None:
         if os.environ.get("WBC_REQUIRE_BROWSER"):
             pytest.fail("chromium is required (WBC_REQUIRE_BROWSER is set) but not installed")
         pytest.skip("Debian's chromium is not installed")
-    profile = os.path.join(os.path.dirname(args[-1].removeprefix("file://")), "profile")
-    cmd = [BROWSER, *FLAGS, f"--user-data-dir={profile}", *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    for attempt in range(attempts):
+        with tempfile.TemporaryDirectory(prefix="chromium-") as profile:
+            cmd = [BROWSER, *FLAGS, f"--user-data-dir={profile}", *args]
+            try:
+                return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+            except subprocess.TimeoutExpired:
+                if attempt + 1 == attempts:
+                    raise
 
 
 def test_recording_renders_in_headless_chromium(recording, tmp_path):
     path, _, _, _ = recording
     shot = tmp_path / "shot.png"
-    _browser("--window-size=800,600", "--virtual-time-budget=3000", f"--screenshot={shot}", f"file://{path}")
+    _browser("--window-size=800,600", "--timeout=4000", f"--screenshot={shot}", f"file://{path}")
     import matplotlib.image
 
     pixels = matplotlib.image.imread(str(shot))[..., :3]
@@ -83,6 +94,7 @@ def test_scene_tree_holds_the_robot_and_markers(recording, tmp_path):
     path, _, _, _ = recording
     probe = tmp_path / "probe.html"
     probe.write_text(open(path).read().replace("</body>", PROBE + "</body>"))
+    # virtual time lets the probe's timers run before the DOM is dumped
     dom = _browser("--virtual-time-budget=5000", "--dump-dom", f"file://{probe}").stdout
     assert 'id="scene-tree"' in dom
     tree = dom.split('id="scene-tree">')[1].split("</pre>")[0].split("\n")
