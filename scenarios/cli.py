@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from wbc.errors import WbcError
+from wbc.errors import ParameterError, WbcError
 
 
 def _bench(args) -> int:
@@ -38,7 +38,11 @@ def _run(args) -> int:
     from .scenario import run
     from .thesis import get
 
-    scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver)
+    noise = tuple(float(x) for x in args.ft_noise.split(",")) if args.ft_noise else None
+    if noise is not None and len(noise) != 2:
+        raise ParameterError(f"--ft-noise takes FORCE,TORQUE standard deviations, got {args.ft_noise!r}")
+    scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
+                                               ft_noise=noise)
     viewer = None
     if args.viewer or args.record:
         import robots
@@ -86,7 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
     run.add_argument("--viewer", action="store_true", help="show the run live in Meshcat (prints the URL)")
     run.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML animation of the run")
-    run.add_argument("--fps", type=float, default=30.0, help="viewer display rate [frames per simulated second]")
+    run.add_argument("--fps", type=float, default=30.0,
+                     help="viewer display rate [frames per second: wall clock live, simulated clock when recording]")
+    run.add_argument("--ft-noise", metavar="FORCE,TORQUE", default=None,
+                     help="Gaussian noise std on the ankle F/T sensors [N, N m], e.g. 2,0.1")
     run.set_defaults(func=_run)
     demo = sub.add_parser("demo", help="standing-balance demo on the model (no simulator)")
     demo.add_argument("--robot", default="huron", choices=["huron", "talos_legs"])

@@ -146,3 +146,12 @@ def test_planar_push_moves_the_cop_forward():
     sim.step(tau, (Push((80.0, 0.0, 0.0), 0.0, 0.1),))  # joints held: the push's moment reaches the ground
     cop, _ = sim.measure()
     assert cop[0] > 0.003  # forward, as Eq. 15 says (the joints yield, so less than the rigid-body shift)
+
+
+def test_sensor_noise_is_gaussian_with_the_given_spread():
+    robot = robots.load("huron")
+    with PybulletSim(robot, ft_noise=(2.0, 0.1), seed=3) as noisy:
+        noisy.reset(robot.nominal_configuration())
+        noisy.step(np.zeros(robot.na))
+        readings = np.array([noisy.ft_sensors()["left"].force for _ in range(400)])
+    assert readings.std(axis=0) == pytest.approx([2.0, 2.0, 2.0], rel=0.15)
