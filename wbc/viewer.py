@@ -18,6 +18,7 @@ synchronous zmq round trips. The Meshcat server is a subprocess of this one;
 
 from __future__ import annotations
 
+import contextlib
 import queue
 import threading
 import time
@@ -171,10 +172,8 @@ class MeshcatViewer:
         try:
             self._outbox.put_nowait(item)
         except queue.Full:
-            try:
+            with contextlib.suppress(queue.Empty):  # the sender may have taken it meanwhile
                 self._outbox.get_nowait()
-            except queue.Empty:
-                pass
             self._outbox.put_nowait(item)
 
     def _send_frames(self) -> None:

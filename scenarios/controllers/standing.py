@@ -169,7 +169,7 @@ class StandingPushRecovery:
             self.lateral.set_reference(com)
         self._reference_set = True
 
-    def angular_target(self, cop_x: float, fz: float) -> float:
+    def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
         """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus trunk feedback.
 
         Departure from the thesis. With L̇_x and Ḣ_y both pinned on top, one
@@ -179,13 +179,14 @@ class StandingPushRecovery:
         after an 80 N push, the trunk kept pitching until the robot fell. A PD on
         the base pitch θ, −(k_θ θ + d_θ ω_y), is added to Ḣ_y,des; it is zero
         upright at rest, so the thesis's laws are unchanged there.
+
+        ``com_acc`` is the linear-momentum law's c̈_x,des = ṡ(s) − λė (Eq. 38).
         """
         s = self.state
         g = self.gains
         if self.approach == 1:
             value = g.k_h * (cop_x - s.com[0])
         else:
-            com_acc = self.linear.com_acceleration(s)[0]  # ṡ(s) − λė of Eq. 38
             value = g.k_h * ((cop_x - s.com[0]) * fz + s.com[2] * s.mass * com_acc)
             value = max(value, 0.0) if g.one_sided else value
         base = s.frame(self.base_frame)
@@ -199,10 +200,9 @@ class StandingPushRecovery:
             self.set_com_reference(s.com.copy())
         fz_filtered = self.fz_filter(fz)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
-        h_y = self.angular_target(cop_x, fz_filtered)
+        com_acc = float(self.linear.com_acceleration(s)[0])
+        h_y = self.angular_target(cop_x, fz_filtered, com_acc)
         self.angular.set_target({"Hy": h_y})
         solution = self.qp.solve(self.stack.build(s))
-        tau = solution.tau
         surface = float(self.law.surface(s.com[0] - self.linear.position[0], s.com_velocity[0] - self.linear.velocity[0]))
-        info = StepInfo(solution, h_y, s.mass * float(self.linear.com_acceleration(s)[0]), surface, fz_filtered)
-        return tau, info
+        return solution.tau, StepInfo(solution, h_y, s.mass * com_acc, surface, fz_filtered)

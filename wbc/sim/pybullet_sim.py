@@ -122,9 +122,11 @@ class PybulletSim:
             p.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
         p.changeDynamics(self.plane, -1, lateralFriction=mu, physicsClientId=c)
         self.feet = {}
+        self._foot_mass: dict[str, float] = {}
         for side, foot in robot.feet.items():
             link = self._foot_link(foot.sole_frame)
             self.feet[side] = link
+            self._foot_mass[side] = p.getDynamicsInfo(self.body, link, physicsClientId=c)[0]
             p.changeDynamics(self.body, link, lateralFriction=mu, physicsClientId=c)
             p.enableJointForceTorqueSensor(self.body, link, True, physicsClientId=c)
         p.setJointMotorControlArray(self.body, self.joint_ids, p.VELOCITY_CONTROL,
@@ -230,10 +232,8 @@ class PybulletSim:
 
     def foot_inertia(self, side: str) -> tuple[float, np.ndarray]:
         """Mass [kg] and world CoM [m] of the body under an ankle sensor (the foot)."""
-        p, c = self.p, self.client
-        link = self.feet[side]
-        mass = p.getDynamicsInfo(self.body, link, physicsClientId=c)[0]
-        return mass, np.asarray(p.getLinkState(self.body, link, physicsClientId=c)[0])
+        state = self.p.getLinkState(self.body, self.feet[side], physicsClientId=self.client)
+        return self._foot_mass[side], np.asarray(state[0])
 
     def contact_points(self) -> list[tuple[int, np.ndarray, float]]:
         """(link, world position on the ground, normal force) of every robot–ground contact."""
