@@ -44,12 +44,13 @@ def _run(args) -> int:
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
                                                ft_noise=noise)
     viewer = None
-    if args.viewer or args.record:
+    if args.viewer or args.record or args.viewer_url:
         import robots
         from wbc.viewer import MeshcatViewer
 
-        viewer = MeshcatViewer(robots.load(scenario.robot), fps=args.fps, record=bool(args.record))
-        print(f"meshcat viewer: {viewer.url}", flush=True)
+        viewer = MeshcatViewer(robots.load(scenario.robot), fps=args.fps, record=bool(args.record),
+                               zmq_url=args.viewer_url)
+        print(f"meshcat viewer: {viewer.url}" + (f" ({viewer.note})" if viewer.note else ""), flush=True)
     try:
         result = run(scenario, viewer=viewer)
         if viewer is not None:
@@ -89,6 +90,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
     run.add_argument("--viewer", action="store_true", help="show the run live in Meshcat (prints the URL)")
+    run.add_argument("--viewer-url", metavar="tcp://HOST:PORT", default=None,
+                     help="show the run on a running meshcat-server (its zmq_url) and leave it running")
     run.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML animation of the run")
     run.add_argument("--fps", type=float, default=30.0,
                      help="viewer display rate [frames per second: wall clock live, simulated clock when recording]")

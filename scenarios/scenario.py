@@ -90,7 +90,8 @@ def _frame(controller, sim, scenario: Scenario, q, cop, t, info) -> Frame:
     reference[0] = controller.linear.position[0]
     active = [p for p in scenario.pushes if p.active(t)]
     push = (sim.push_point(active[0]), np.asarray(active[0].force, float)) if active else None
-    return Frame(q=q, com=state.com.copy(), com_ref=reference, cop=cop, forces=forces, push=push)
+    text = f"push {np.linalg.norm(active[0].force):.0f} N" if active else ""
+    return Frame(q=q, com=state.com.copy(), com_ref=reference, cop=cop, forces=forces, push=push, text=text)
 
 
 def support_polygon(robot, q) -> np.ndarray:

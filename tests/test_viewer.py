@@ -1,6 +1,8 @@
-"""The Meshcat viewer: a recorded run opens in headless Chromium with the robot in the scene."""
+"""The Meshcat viewer: a recorded run and the live page open in headless Chromium with the
+robot in the scene; attaching to a running server; clear errors for a dead address."""
 
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -123,3 +125,53 @@ def test_live_view_keeps_a_wall_clock_rate():
             MeshcatViewer(robots.load("huron"), record=True, clock="wall")
     finally:
         viewer.close()
+
+
+def test_live_page_shows_the_robot_markers_and_status(tmp_path):
+    viewer = MeshcatViewer(robots.load("huron"), fps=30.0)
+    try:
+        run(Scenario("live", pushes=(Push((80.0, 0.0, 0.0), 0.05, 0.1),), duration=0.3), viewer=viewer)
+        viewer._stop_sender()  # every frame is out
+        viewer.set_status("t = 0.30 s\nlive test")
+        # the live page builds Meshcat's scene-tree panel from the server's scene: its folder titles
+        dom = _browser("--virtual-time-budget=5000", "--dump-dom", viewer.url).stdout
+        titles = set(re.findall(r'<li class="title">([^<]*)</li>', dom))
+        assert {"huron", "visuals", "pelvis_0", "markers", "com", "cop", "push", "support", "status"} <= titles
+        shot = tmp_path / "live.png"
+        _browser("--window-size=800,600", "--timeout=4000", f"--screenshot={shot}", viewer.url)
+    finally:
+        viewer.close()
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(str(shot))[..., :3]
+    sky = np.median(pixels[80:320, :80], axis=(0, 1))
+    assert np.mean(np.abs(pixels[80:320, 360:440] - sky)) > 0.05  # the robot, in the middle
+    # the status text: dark glyphs on the left of the robot, where the default camera sees sky
+    assert (pixels[100:220, 180:370].max(axis=2) < 0.35).sum() > 200
+
+
+def test_attach_to_a_running_server_and_leave_it_running():
+    owner = MeshcatViewer(robots.load("huron"))
+    try:
+        guest = MeshcatViewer(robots.load("huron"), zmq_url=owner.vis.window.zmq_url)
+        assert guest.url == owner.url and guest.note == ""
+        run(Scenario("attached", duration=0.05), viewer=guest)
+        guest.close()
+        assert owner.vis.window.server_proc.poll() is None  # the guest did not stop the server
+        other = MeshcatViewer(robots.load("huron"))  # a second server: meshcat takes the next free port
+        try:
+            assert other.url != owner.url
+            port = int(other.url.split(":")[-1].split("/")[0])
+            assert ("is taken" in other.note) == (port != 7000)
+        finally:
+            other.close()
+    finally:
+        owner.close()
+    assert owner.vis.window.server_proc.poll() is not None
+
+
+@pytest.mark.parametrize("url, message", [("tcp://127.0.0.1:6999", "no meshcat server answers"),
+                                          ("localhost:6000", "looks like tcp://")])
+def test_a_dead_or_malformed_server_address_is_a_clear_error(url, message):
+    with pytest.raises(ViewerError, match=message):
+        MeshcatViewer(robots.load("huron"), zmq_url=url)

@@ -3,22 +3,23 @@
 The robot's visual geometry is drawn by Pinocchio's ``MeshcatVisualizer``
 (primitive shapes for HURON, meshes for Talos). Markers: the CoM and its
 ground projection, the CoM reference, the measured CoP, the support polygon,
-one arrow per contact force and the push while it acts, and a status panel
-with the simulated time and the real-time factor. Updates go out at a display
-rate (``fps`` frames per simulated second), independent of the 1 kHz control
-loop; ``record``
-keeps every displayed frame in a Meshcat animation that :meth:`save_html`
-writes as one self-contained HTML file (no server needed to open it).
+one arrow per contact force and the push while it acts, and a text panel
+with the simulated time, the real-time factor and what is happening.
+Updates go out at a display rate (``fps`` frames per second of the viewer's
+clock), independent of the 1 kHz control loop; ``record`` keeps every
+displayed frame in a Meshcat animation that :meth:`save_html` writes as one
+self-contained HTML file (no server needed to open it).
 
 Sending is done by a background thread that always takes the newest frame
 (older ones are dropped), so the control loop never waits on Meshcat's
-synchronous zmq round trips. The Meshcat server is a subprocess of this one;
-:meth:`close` ends it.
+synchronous zmq round trips. The Meshcat server is a subprocess of this one
+(:meth:`close` ends it) unless the viewer attaches to a running one.
 """
 
 from __future__ import annotations
 
 import contextlib
+import io
 import queue
 import threading
 import time
@@ -31,11 +32,18 @@ from robots import Robot
 
 from .errors import WbcError
 
+DEFAULT_WEB_PORT = 7000  # meshcat-server's first choice
 COLORS = {"com": 0xE6550D, "com_ref": 0x31A354, "cop": 0x3182BD, "force": 0x756BB1, "push": 0xD62728,
           "polygon": 0x222222}
 FORCE_SCALE = 0.002  # m per N
 STATUS_PERIOD = 0.5  # wall seconds between refreshes of the status panel
 PUSH_SCALE = 0.004
+CAMERA_POSITION = (1.2, -2.2, 0.9)
+STATUS_WIDTH = 0.7  # m: a 256-pixel canvas, so a 40-pixel font is 0.11 m tall
+STATUS_FONT = 40  # px; lines longer than about 12 characters are drawn smaller
+STATUS_LINES = 3
+STATUS_LINE_SPACING = 0.13  # m
+STATUS_OFFSET = (-0.6, 1.0)  # status panel centre: along the camera's right vector, and height [m]
 
 
 class ViewerError(WbcError, RuntimeError):
@@ -71,6 +79,49 @@ def _arrow_transform(start: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return T
 
 
+class _Plane:
+    """Three.js ``PlaneGeometry`` (in its x-y plane, facing +z), which meshcat-python does not wrap."""
+
+    field = "geometries"
+
+    def __init__(self, width: float, height: float) -> None:
+        import uuid
+
+        self.uuid = str(uuid.uuid1())
+        self.width, self.height = width, height
+
+    def lower_in_object(self, object_data: dict) -> str:
+        object_data.setdefault(self.field, []).append(
+            {"uuid": self.uuid, "type": "PlaneGeometry", "width": self.width, "height": self.height})
+        return self.uuid
+
+    def intrinsic_transform(self) -> np.ndarray:
+        return np.eye(4)
+
+
+def _check_server(zmq_url: str, timeout: float = 2.0) -> None:
+    """Raise :class:`ViewerError` unless a meshcat server answers at ``zmq_url``.
+
+    meshcat-python's own connection blocks forever on a dead address.
+    """
+    import zmq
+
+    if not zmq_url.startswith("tcp://") or ":" not in zmq_url[6:]:
+        raise ViewerError(f"a meshcat server address looks like tcp://127.0.0.1:6000, got {zmq_url!r}")
+    socket = zmq.Context.instance().socket(zmq.REQ)
+    socket.setsockopt(zmq.LINGER, 0)
+    try:
+        socket.connect(zmq_url)
+        socket.send(b"url")
+        if not socket.poll(int(timeout * 1000)):
+            raise ViewerError(f"no meshcat server answers at {zmq_url} (waited {timeout:.0f} s); start one "
+                              "with `meshcat-server`, which prints its zmq_url, or leave the address out")
+    except zmq.ZMQError as exc:
+        raise ViewerError(f"cannot reach a meshcat server at {zmq_url} ({exc})") from exc
+    finally:
+        socket.close()
+
+
 class MeshcatViewer:
     """Draw a robot in Meshcat and follow a run.
 
@@ -81,8 +132,15 @@ class MeshcatViewer:
         clock: ``"sim"`` (frames per simulated second: a recording plays back at
             true speed) or ``"wall"`` (frames per wall second: a smooth live view
             whatever the real-time factor). Default: ``"sim"`` when recording.
-        zmq_url: an existing meshcat server; None starts one.
+        zmq_url: an existing meshcat server (``tcp://127.0.0.1:6000``, as
+            ``meshcat-server`` prints it): attach to it, clear its scene and
+            leave it running at :meth:`close`, so a browser tab survives from
+            run to run. None starts a server for this viewer.
         max_forces: contact-force arrows drawn at most.
+
+    Attributes:
+        url: the page to open in a browser.
+        note: a remark for the user (e.g. the default port was taken), or "".
     """
 
     def __init__(self, robot: Robot, fps: float = 30.0, record: bool = False, zmq_url: str | None = None,
@@ -101,11 +159,22 @@ class MeshcatViewer:
             raise ViewerError(f"clock must be 'sim' or 'wall', got {self.clock!r}")
         if self.clock == "wall" and record:
             raise ViewerError("a recording needs clock='sim' (its frames are played back at simulated time)")
+        if zmq_url is not None:
+            _check_server(zmq_url)
         try:
-            self.vis = meshcat.Visualizer(zmq_url=zmq_url)
-        except Exception as exc:  # zmq raises its own errors for a taken port or a dead server
-            raise ViewerError(f"cannot start or reach a meshcat server ({exc})") from exc
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL; the caller decides
+                self.vis = meshcat.Visualizer(zmq_url=zmq_url)
+        except Exception as exc:  # the server process could not start
+            raise ViewerError(f"cannot start a meshcat server ({exc})") from exc
         self.url = self.vis.url()
+        self.note = ""
+        if zmq_url is None:
+            port = int(self.url.split(":")[-1].split("/")[0])
+            if port != DEFAULT_WEB_PORT:
+                self.note = (f"port {DEFAULT_WEB_PORT} is taken (another meshcat server?), "
+                             f"this one serves on port {port}")
+        else:
+            self.vis.delete()  # the previous run's robot and markers
         visual = robot.visual_model
         if visual is None:
             visual = pin.buildGeomFromUrdf(robot.model, robot.description.urdf, pin.GeometryType.VISUAL,
@@ -113,6 +182,7 @@ class MeshcatViewer:
         self.visual_model = visual
         self.visual_data = visual.createData()
         self.data = robot.model.createData()
+        self.set_camera()  # first: a browser that connects later gets the camera before the scene
         self.viz = MeshcatVisualizer(robot.model, visual, visual)
         self.viz.initViewer(viewer=self.vis)
         self.viz.loadViewerModel(rootNodeName=robot.name)
@@ -141,6 +211,21 @@ class MeshcatViewer:
         vis["markers/ground"].set_object(g.Box([3.0, 3.0, 0.002]), material(0xDDDDDD, 0.5))
         vis["markers/ground"].set_transform(pin.SE3(np.eye(3), np.array([0, 0, -0.001])).homogeneous)
 
+    def set_camera(self, position=CAMERA_POSITION) -> None:
+        """Put the camera at ``position`` (world frame, metres).
+
+        Meshcat's orbit controls always look at the world origin (this version
+        has no target setting); the default position sees the robot from its
+        right, a little ahead and above, so a sagittal push crosses the picture
+        from left to right.
+        """
+        x, y, z = (float(c) for c in position)
+        self.camera = np.array([x, y, z])
+        # the camera node is in Three.js's y-up frame: (x, y, z)_world = (x, -z, y)_three
+        self.vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
+        # meshcat redraws on a transform, not on a property change
+        self.vis["/Grid"].set_transform(np.eye(4))
+
     def _now(self, t: float) -> float:
         return t if self.clock == "sim" else time.perf_counter()
 
@@ -164,7 +249,7 @@ class MeshcatViewer:
         if now - self._status_time >= STATUS_PERIOD:
             self._status_time = now
             rate = t / (now - self._wall_start) if now > self._wall_start else 0.0
-            status = f"t = {t:5.2f} s   real-time factor {rate:4.2f}   {frame.text}"
+            status = f"t = {t:4.2f} s\n{rate:4.2f} x real time\n{frame.text}"
         self._post((transforms, status))
 
     def _post(self, item) -> None:
@@ -225,19 +310,35 @@ class MeshcatViewer:
         return out
 
     def set_status(self, text: str) -> None:
-        """Show a line of text on a panel above the robot (rendered to a texture: Meshcat has no text)."""
-        from io import BytesIO
+        """Show text (one panel per line) beside the robot, facing the default camera.
 
-        from PIL import Image, ImageDraw, ImageFont
-
-        image = Image.new("RGB", (1024, 96), (250, 250, 250))
-        ImageDraw.Draw(image).text((16, 24), text, fill=(20, 20, 20), font=ImageFont.load_default(size=40))
-        buffer = BytesIO()
-        image.save(buffer, format="PNG")
+        Meshcat has no overlay text; its viewer draws a ``_text`` texture on a
+        256-pixel canvas in the browser (the font shrinks until the line fits),
+        which goes on a plane here. PNG image textures do not render in
+        meshcat 0.3.2's viewer, so the text cannot be rasterised here instead.
+        """
         g = self.g
-        texture = g.ImageTexture(image=g.PngImage(buffer.getvalue()))
-        self.vis["markers/status"].set_object(g.Box([0.002, 1.2, 0.1125]), g.MeshBasicMaterial(map=texture))
-        self.vis["markers/status"].set_transform(pin.SE3(np.eye(3), np.array([0.0, 0.0, 1.75])).homogeneous)
+        lines = text.split("\n")[:STATUS_LINES]
+        for i in range(STATUS_LINES):
+            node = self.vis[f"markers/status/{i}"]
+            if i >= len(lines) or not lines[i]:
+                node.delete()
+                continue
+            texture = g.GenericTexture({"type": "_text", "text": lines[i], "font_size": STATUS_FONT, "font_face": "sans-serif"})
+            # alphaTest: the canvas's empty pixels neither draw nor hide the line below
+            material = g.MeshBasicMaterial(map=texture, transparent=True, alphaTest=0.3)
+            node.set_object(_Plane(STATUS_WIDTH, STATUS_WIDTH), material)
+            node.set_transform(self._status_placement(i))
+
+    def _status_placement(self, line: int) -> np.ndarray:
+        """Upright panel facing the camera, left of the robot and above its pelvis as the camera sees it."""
+        back = np.array([-self.camera[0], -self.camera[1], 0.0])  # from the camera towards the origin
+        back /= np.linalg.norm(back)
+        right = np.cross(back, [0.0, 0.0, 1.0])
+        T = np.eye(4)
+        T[:3, :3] = np.column_stack([right, [0.0, 0.0, 1.0], -back])  # a plane's normal is its z axis
+        T[:3, 3] = STATUS_OFFSET[0] * right + [0.0, 0.0, STATUS_OFFSET[1] - STATUS_LINE_SPACING * line]
+        return T
 
     def set_support_polygon(self, corners: np.ndarray) -> None:
         """Draw the support polygon (k x 3 corners in order, closed)."""
