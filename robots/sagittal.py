@@ -1,6 +1,7 @@
 """HURON's sagittal 3-link model (thesis Section 4, Table 1; ``huron.md``).
 
-The foot is welded to the world; joint 1 is the ankle pitch, joint 2 the knee,
+The foot is welded to the world (the robot's one foot, ``"welded"``, carries
+HURON's sole rectangle, so the ground reaction can be kept inside it); joint 1 is the ankle pitch, joint 2 the knee,
 joint 3 the hip pitch, all about +y, links pointing up (+z) at zero. The
 ankle axis sits ``ANKLE_HEIGHT`` above the sole plane z = 0 so that positions
 compare directly with the 3D model.
@@ -22,10 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .description import Robot, RobotDescription
+from .description import FootDescription, Robot, RobotDescription
 from .errors import RobotDescriptionError
+from .huron import SOLE
 
 ANKLE_HEIGHT = 0.0983
+WELDED_FOOT = "welded"
 JOINTS = ("ankle_pitch", "knee", "hip_pitch")
 LINKS = ("crus", "thigh", "hip")
 
@@ -127,6 +130,8 @@ def sagittal_model(links: tuple[SagittalLink, ...] = THESIS_LINKS) -> pin.Model:
 
 
 def sagittal_robot(links: tuple[SagittalLink, ...] = THESIS_LINKS) -> Robot:
-    """The sagittal model as a :class:`Robot` (fixed base, no feet to describe)."""
-    description = RobotDescription(name="huron_sagittal", urdf="", feet={}, floating_base=False)
+    """The sagittal model as a :class:`Robot`: fixed base, one foot ``"welded"``
+    (HURON's sole rectangle around the ankle, on the sole frame at the world origin)."""
+    description = RobotDescription(name="huron_sagittal", urdf="", feet={WELDED_FOOT: FootDescription("sole", SOLE)},
+                                   floating_base=False)
     return Robot(description, sagittal_model(links))

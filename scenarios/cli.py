@@ -85,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="the known scenarios").set_defaults(func=_list)
     run = sub.add_parser("run", help="simulate a scenario in pybullet; write metrics.json, log.npz and plots")
     run.add_argument("scenario")
-    run.add_argument("--robot", choices=["huron", "talos_legs"], default=None)
+    run.add_argument("--robot", choices=["huron", "talos_legs", "huron_sagittal"], default=None)
     run.add_argument("--approach", type=int, choices=[1, 2], default=None)
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")

@@ -13,10 +13,11 @@ from .limits import JointPositionLimits, JointVelocityLimits, TorqueLimits
 from .momentum import AngularMomentumTask, CentroidalMomentumTask, ComTask, LinearMomentumTask
 from .posture import JointTrackingTask, PostureTask
 from .regularization import ForceRegularizationTask, TorqueRegularizationTask
+from .support import WeldedFootLimits
 
 __all__ = [
     "AsConstraint", "DynamicsConstraint", "PlanarContact", "PointContact", "RigidContact", "FrameTask", "FramePositionTask",
     "FrameOrientationTask", "FrictionPyramid", "JointPositionLimits", "JointVelocityLimits", "TorqueLimits",
     "AngularMomentumTask", "CentroidalMomentumTask", "ComTask", "LinearMomentumTask", "JointTrackingTask",
-    "PostureTask", "ForceRegularizationTask", "TorqueRegularizationTask",
+    "PostureTask", "ForceRegularizationTask", "TorqueRegularizationTask", "WeldedFootLimits",
 ]

@@ -155,3 +155,31 @@ def test_sensor_noise_is_gaussian_with_the_given_spread():
         noisy.step(np.zeros(robot.na))
         readings = np.array([noisy.ft_sensors()["left"].force for _ in range(400)])
     assert readings.std(axis=0) == pytest.approx([2.0, 2.0, 2.0], rel=0.15)
+
+
+def test_welded_foot_limits_predict_the_planar_ground_reaction(rng):
+    """The constraint's CoP, normal and friction rows, evaluated at the accelerations the
+    planar dynamics produce, equal the ground reaction the simulator computes (RNEA)."""
+    from tasks import WeldedFootLimits
+    from wbc import ModelState, Stack
+    from wbc.sim import PlanarSim
+
+    planar = robots.load("huron_sagittal")
+    sim = PlanarSim(planar)
+    limits = WeldedFootLimits("welded", mu=0.7, f_min=0.0)
+    limits.bind(Stack(planar, []))
+    state = ModelState(planar)
+    back, front = planar.foot("welded").sole.back, planar.foot("welded").sole.front
+    for _ in range(5):
+        q, v = rng.uniform(-0.3, 0.3, 3), rng.uniform(-1.0, 1.0, 3)
+        tau = pin.computeGeneralizedGravity(planar.model, planar.model.createData(), q) + rng.normal(0, 3, 3)
+        sim.reset(q, v, tau)
+        force, _ = sim.ground_wrench()
+        cop, fz = sim.measure()
+        qdd = pin.aba(planar.model, planar.model.createData(), q, v, tau)
+        rows = limits.compute(state.update(q, v))
+        value = rows.terms["qdd"] @ qdd - rows.lower  # front margin, back margin, F_z, μF_z − F_x, μF_z + F_x
+        assert value[2] == pytest.approx(fz, rel=1e-9)
+        assert front - value[0] / fz == pytest.approx(cop[0], abs=1e-9)
+        assert -back + value[1] / fz == pytest.approx(cop[0], abs=1e-9)
+        assert (value[4] - value[3]) / 2 == pytest.approx(force[0], abs=1e-9)

@@ -80,11 +80,7 @@ def _browser(*args, attempts=2, timeout=45):
 
 def test_recording_renders_in_headless_chromium(recording, tmp_path):
     path, _, _, _ = recording
-    shot = tmp_path / "shot.png"
-    _browser("--window-size=800,600", "--timeout=4000", f"--screenshot={shot}", f"file://{path}")
-    import matplotlib.image
-
-    pixels = matplotlib.image.imread(str(shot))[..., :3]
+    pixels = _screenshot(f"file://{path}", tmp_path / "shot.png", 4000)
     assert pixels.shape[:2] == (600, 800)
     assert pixels.std() > 0.05  # not a blank page
     # the robot is drawn: grey/blue link pixels in the middle column, where a blank scene has sky and floor only
@@ -137,17 +133,29 @@ def test_live_page_shows_the_robot_markers_and_status(tmp_path):
         dom = _browser("--virtual-time-budget=5000", "--dump-dom", viewer.url).stdout
         titles = set(re.findall(r'<li class="title">([^<]*)</li>', dom))
         assert {"huron", "visuals", "pelvis_0", "markers", "com", "cop", "push", "support", "status"} <= titles
-        shot = tmp_path / "live.png"
-        _browser("--window-size=800,600", "--timeout=4000", f"--screenshot={shot}", viewer.url)
+        # the page fills in as the server replays the scene over its websocket (slowly under
+        # load): wait longer until the last node, the status text, is drawn
+        for wait in (4000, 8000, 16000):
+            pixels = _screenshot(viewer.url, tmp_path / "live.png", wait)
+            if _status_text_pixels(pixels) > 200:
+                break
     finally:
         viewer.close()
-    import matplotlib.image
-
-    pixels = matplotlib.image.imread(str(shot))[..., :3]
     sky = np.median(pixels[80:320, :80], axis=(0, 1))
     assert np.mean(np.abs(pixels[80:320, 360:440] - sky)) > 0.05  # the robot, in the middle
-    # the status text: dark glyphs on the left of the robot, where the default camera sees sky
-    assert (pixels[100:220, 180:370].max(axis=2) < 0.35).sum() > 200
+    assert _status_text_pixels(pixels) > 200
+
+
+def _screenshot(url, path, wait_ms):
+    import matplotlib.image
+
+    _browser("--window-size=800,600", f"--timeout={wait_ms}", f"--screenshot={path}", url)
+    return matplotlib.image.imread(str(path))[..., :3]
+
+
+def _status_text_pixels(pixels):
+    """Dark glyphs left of the robot, where the default camera sees sky (800 x 600 image)."""
+    return int((pixels[100:220, 180:370].max(axis=2) < 0.35).sum())
 
 
 def test_attach_to_a_running_server_and_leave_it_running():

@@ -183,7 +183,7 @@ class MeshcatViewer:
         self.visual_data = visual.createData()
         self.data = robot.model.createData()
         self.set_camera()  # first: a browser that connects later gets the camera before the scene
-        self.viz = MeshcatVisualizer(robot.model, visual, visual)
+        self.viz = MeshcatVisualizer(robot.model, None, visual)  # visuals only: half the nodes to send
         self.viz.initViewer(viewer=self.vis)
         self.viz.loadViewerModel(rootNodeName=robot.name)
         self._setup_markers(max_forces)

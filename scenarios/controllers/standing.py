@@ -46,7 +46,7 @@ import numpy as np
 
 from robots import Robot
 from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, JointPositionLimits, LinearMomentumTask,
-                   PlanarContact, PostureTask, TorqueLimits)
+                   PlanarContact, PostureTask, TorqueLimits, WeldedFootLimits)
 from wbc import ModelState, Stack
 from wbc.errors import ParameterError
 from wbc.feedback import PD, ConstantPower, SlidingMode, VariablePower
@@ -142,6 +142,9 @@ class StandingPushRecovery:
         if solver == "hqp":
             stack.add_constraint(TorqueLimits())
             stack.add_constraint(JointPositionLimits(horizon=g.limit_horizon))
+            if not robot.floating_base:  # the welded foot's CoP and friction, as the corner forces do in 3D
+                for side in robot.feet:
+                    stack.add_constraint(WeldedFootLimits(side, mu=mu))
         self.law = SlidingMode(VariablePower(g.k1, g.k3, g.sigma, g.eta, g.reaching_q), g.lam)
         self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)

@@ -29,14 +29,20 @@ class PlanarSim:
     Args:
         robot: the sagittal model (``robots.load("huron_sagittal")``).
         dt: time step [s].
-        sole: (back, front) extent of the sole from the ankle [m].
+        sole: (back, front) extent of the sole from the ankle [m]; by default
+            the robot's one foot's sole rectangle.
     """
 
-    def __init__(self, robot: Robot, dt: float = 1e-3, sole: tuple[float, float] = (0.050, 0.172)) -> None:
+    def __init__(self, robot: Robot, dt: float = 1e-3, sole: tuple[float, float] | None = None) -> None:
         if robot.floating_base:
             raise ParameterError("PlanarSim integrates fixed-base models; use PybulletSim for floating-base robots")
         self.robot, self.model, self.dt = robot, robot.model, dt
         self.data = self.model.createData()
+        if sole is None:
+            if len(robot.feet) != 1:
+                raise ParameterError(f"{robot.name}: give the sole extents (the robot has {len(robot.feet)} feet)")
+            rectangle = next(iter(robot.feet.values())).sole
+            sole = (rectangle.back, rectangle.front)
         self.sole = sole
         self.hip_joint = self.model.frames[robot.frame_id(HIP_LINK)].parentJoint
         self.time = 0.0
@@ -48,11 +54,14 @@ class PlanarSim:
     def _no_force(self):
         return [pin.Force.Zero() for _ in range(self.model.njoints)]
 
-    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None, tau: np.ndarray | None = None) -> None:
+        """Set the state; ``tau`` is what the ground reaction is measured for until the
+        first step (gravity compensation by default)."""
         self.q = np.asarray(q, float).copy()
         self.v = np.zeros(self.model.nv) if v is None else np.asarray(v, float).copy()
         self.time = 0.0
-        self._last_tau = pin.computeGeneralizedGravity(self.model, self.data, self.q).copy()
+        gravity = pin.computeGeneralizedGravity(self.model, self.data, self.q)
+        self._last_tau = (gravity if tau is None else np.asarray(tau, float)).copy()
         self._last_fext = self._no_force()
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
