@@ -100,6 +100,7 @@ def test_scene_tree_holds_the_robot_and_markers(recording, tmp_path):
     assert any(n.startswith("/meshcat/huron/visuals/l_foot") for n in tree)
     for marker in ("com", "cop", "push", "support", "forces/0"):
         assert f"/meshcat/markers/{marker}" in tree
+    assert "/meshcat/markers/status" not in tree  # a texture cannot follow the animation
 
 
 def test_saving_without_recording_is_an_error():

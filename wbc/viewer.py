@@ -359,10 +359,15 @@ class MeshcatViewer:
             self._sender.join(timeout=10)
 
     def save_html(self, path: str) -> str:
-        """Write the recorded run as a self-contained HTML animation."""
+        """Write the recorded run as a self-contained HTML animation.
+
+        The text panel is left out: Meshcat animates transforms, not textures, so
+        it would show the last status over the whole playback.
+        """
         if self.animation is None:
             raise ViewerError("this viewer was not recording: create it with record=True")
         self._stop_sender()
+        self.vis["markers/status"].delete()
         self.vis.set_animation(self.animation, play=True, repetitions=1)
         html = self.vis.static_html()
         with open(path, "w") as f:
