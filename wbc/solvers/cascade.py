@@ -98,7 +98,7 @@ def affine_nullspace(A: np.ndarray, b: np.ndarray, rcond: float) -> tuple[np.nda
             Q, _, info = lapack.dorgqr(full, tau)
             if info == 0:
                 R = np.triu(factor[:m, :m])
-                x = Q[:, :m] @ solve_triangular(R, b, trans="T")
+                x = Q[:, :m] @ solve_triangular(R, b, trans="T", check_finite=False)
                 return x, Q[:, m:]
     U, sigma, Vt = np.linalg.svd(A, full_matrices=True)
     rank = int(np.sum(sigma > rcond * max(sigma[0], 1.0))) if sigma.size else 0
