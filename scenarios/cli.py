@@ -33,6 +33,34 @@ def _list(args) -> int:
     return 0
 
 
+def _maxpush(args) -> int:
+    import os
+
+    from .maxpush import largest_push
+    from .thesis import get
+
+    scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver)
+    print(f"{scenario.name} on {scenario.robot}, approach {scenario.approach}, solver {scenario.solver}: "
+          f"bisecting the push in [{args.low}, {args.high}] N to {args.tolerance} N", flush=True)
+    result = largest_push(scenario, args.low, args.high, args.tolerance, args.settle,
+                          log=lambda line: print(line, flush=True))
+    if result.survived is None:
+        print(f"  falls already at {args.low} N")
+    elif result.fell is None:
+        print(f"  recovers even at {args.high} N")
+    else:
+        print(f"  largest push survived: {result.survived:.1f} N (falls at {result.fell:.1f} N)")
+    out_dir = os.path.join(args.out, scenario.name if scenario.robot == "huron" else f"{scenario.name}-{scenario.robot}")
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, "maxpush.json")
+    with open(path, "w") as f:
+        json.dump({"scenario": scenario.name, "robot": scenario.robot, "approach": scenario.approach,
+                   "solver": scenario.solver, "survived_n": result.survived, "fell_n": result.fell,
+                   "trials": [{"force_n": force, "fell": fell} for force, fell in result.trials]}, f, indent=2)
+    print(f"  {path}")
+    return 0
+
+
 def _run(args) -> int:
     from .outputs import save_run
     from .scenario import run
@@ -98,6 +126,17 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--ft-noise", metavar="FORCE,TORQUE", default=None,
                      help="Gaussian noise std on the ankle F/T sensors [N, N m], e.g. 2,0.1")
     run.set_defaults(func=_run)
+    maxpush = sub.add_parser("maxpush", help="bisect the largest push a one-push scenario survives")
+    maxpush.add_argument("scenario", nargs="?", default="thesis-80N-approach2")
+    maxpush.add_argument("--robot", choices=["huron", "talos_legs", "huron_sagittal"], default=None)
+    maxpush.add_argument("--approach", type=int, choices=[1, 2], default=None)
+    maxpush.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
+    maxpush.add_argument("--low", type=float, default=40.0, help="a force expected to be survived [N]")
+    maxpush.add_argument("--high", type=float, default=200.0, help="a force expected to topple the robot [N]")
+    maxpush.add_argument("--tolerance", type=float, default=2.0, help="bracket width to stop at [N]")
+    maxpush.add_argument("--settle", type=float, default=2.0, help="simulated seconds after the push [s]")
+    maxpush.add_argument("--out", default="out")
+    maxpush.set_defaults(func=_maxpush)
     demo = sub.add_parser("demo", help="standing-balance demo on the model (no simulator)")
     demo.add_argument("--robot", default="huron", choices=["huron", "talos_legs"])
     demo.add_argument("--duration", type=float, default=2.0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from wbc.sim import Push
 
+from .controllers import StandingGains
 from .scenario import Scenario
 
 
@@ -25,6 +26,10 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
              description="45 N x 0.1 s, approach 2 (thesis Sec. 5.3.1, Fig. 38)"),
     Scenario("thesis-45N-approach1", approach=1, pushes=(_push(45),), duration=4.0,
              description="45 N x 0.1 s, approach 1 (thesis Sec. 5.3.1)"),
+    Scenario("thesis-45N-cprl", approach=1, pushes=(_push(45),), duration=4.0, gains=StandingGains.constant_power(),
+             description="45 N x 0.1 s, approach 1, constant power reaching law with saturation (thesis Sec. 5.3.1)"),
+    Scenario("thesis-45N-crl", approach=1, pushes=(_push(45),), duration=4.0, gains=StandingGains.constant_rate(),
+             description="45 N x 0.1 s, approach 1, constant rate reaching law (thesis Sec. 5.3.1, Fig. 39)"),
     Scenario("thesis-75N", approach=2, pushes=(_push(75),), duration=4.0,
              description="75 N x 0.1 s, approach 2 (thesis Sec. 5.3.2, Fig. 40)"),
     Scenario("thesis-75N-approach1", approach=1, pushes=(_push(75),), duration=4.0,

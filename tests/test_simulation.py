@@ -183,3 +183,33 @@ def test_welded_foot_limits_predict_the_planar_ground_reaction(rng):
         assert front - value[0] / fz == pytest.approx(cop[0], abs=1e-9)
         assert -back + value[1] / fz == pytest.approx(cop[0], abs=1e-9)
         assert (value[4] - value[3]) / 2 == pytest.approx(force[0], abs=1e-9)
+
+
+def test_constant_rate_reaching_law_chatters_where_the_variable_power_law_does_not():
+    """Thesis Sec. 5.3.1 (Fig. 39): with the constant rate law −k sgn(s) the torques chatter."""
+    from scenarios.controllers import StandingGains
+
+    def index(gains):
+        m = run(Scenario("law", approach=1, pushes=(Push((45.0, 0.0, 0.0), 0.1, 0.1),), duration=1.2,
+                         gains=gains)).metrics
+        assert not m["fell"]
+        return m["chattering_index"]
+
+    assert index(StandingGains.constant_rate()) > 5 * index(StandingGains())
+
+
+def test_largest_push_search_brackets_the_fall():
+    from scenarios.maxpush import largest_push
+
+    scenario = Scenario("search", pushes=(Push((80.0, 0.0, 0.0), 0.1, 0.1),), duration=1.0)
+    result = largest_push(scenario, low=40.0, high=600.0, tolerance=100.0, settle=1.0, log=lambda line: None)
+    assert result.survived is not None and result.fell is not None
+    assert 0 < result.fell - result.survived <= 100.0
+    assert (result.survived, False) in result.trials and (result.fell, True) in result.trials
+    two = Scenario("two", pushes=(Push((60.0, 0.0, 0.0), 0.1, 0.1), Push((60.0, 0.0, 0.0), 0.5, 0.1)))
+    with pytest.raises(ParameterError, match="one push"):
+        largest_push(two)
+    from scenarios.controllers import StandingGains
+
+    with pytest.raises(ParameterError, match="reaching"):
+        StandingGains(reaching="exponential")

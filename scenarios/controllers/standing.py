@@ -49,11 +49,12 @@ from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, JointP
                    PlanarContact, PostureTask, TorqueLimits, WeldedFootLimits)
 from wbc import ModelState, Stack
 from wbc.errors import ParameterError
-from wbc.feedback import PD, ConstantPower, SlidingMode, VariablePower
+from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower, SlidingMode, VariablePower
 from wbc.filters import LowPass
 from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
 
 APPROACHES = (1, 2)
+REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
 SOLVERS = ("nullspace", "hqp")
 
 
@@ -61,7 +62,10 @@ SOLVERS = ("nullspace", "hqp")
 class StandingGains:
     """Thesis Table 3 values (the defaults) and this project's additions.
 
-    Thesis: lam (λ), k1, k3, sigma (σ), eta (η) of the variable power law;
+    Thesis: reaching, the linear-momentum reaching law (``"variable_power"``,
+    Eq. 21–22, the proposed one; ``"constant_power"`` and ``"constant_rate"``,
+    Sec. 5.3's comparisons, with k, rho (ρ), phi (φ)); lam (λ), k1, k3,
+    sigma (σ), eta (η) of the variable power law;
     k_h (k_H) of Eq. 41/42; k_q (K_q), lam_q (λ_q), eps (ε) of the posture law.
     Ours: fz_cutoff_hz, the second-order low-pass on F_z (the thesis does not
     give its cut-off); one_sided, keep only Ḣ_y,des ≥ 0 in approach 2, the
@@ -73,6 +77,7 @@ class StandingGains:
     :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone).
     """
 
+    reaching: str = "variable_power"
     lam: float = 1.9
     k1: float = 0.001
     k3: float = 7.0
@@ -92,12 +97,37 @@ class StandingGains:
     secondary_weight: float = 1e-2
     force_weight: float = 1e-6
     limit_horizon: float = 0.05
+    k: float = 1.0
+    rho: float = 3.0
+    phi: float = 0.6
+
+    def __post_init__(self) -> None:
+        if self.reaching not in REACHING_LAWS:
+            raise ParameterError(f"reaching must be one of {REACHING_LAWS}, got {self.reaching!r}")
+
+    def reaching_law(self):
+        """The linear-momentum reaching law these gains select."""
+        if self.reaching == "variable_power":
+            return VariablePower(self.k1, self.k3, self.sigma, self.eta, self.reaching_q)
+        if self.reaching == "constant_power":
+            return SaturatedConstantPower(self.k, self.rho, self.phi)
+        return ConstantRate(self.k)
 
     @classmethod
     def thesis_only(cls) -> "StandingGains":
         """Table 3 with this project's additions switched off (no linear reaching
         term, no trunk feedback): the thesis's laws as printed."""
         return cls(reaching_q=0.0, trunk_kp=0.0, trunk_kd=0.0)
+
+    @classmethod
+    def constant_power(cls) -> "StandingGains":
+        """Sec. 5.3's CPRL-SMC comparison: ṡ = −k|s|^ρ sat(s/φ), λ = 2.2, k = 1, ρ = 3, φ = 0.6."""
+        return cls(reaching="constant_power", lam=2.2, k=1.0, rho=3.0, phi=0.6)
+
+    @classmethod
+    def constant_rate(cls) -> "StandingGains":
+        """Sec. 5.3's CRL-SMC comparison: ṡ = −k sgn(s), λ = 2.2, k = 0.05."""
+        return cls(reaching="constant_rate", lam=2.2, k=0.05)
 
 
 @dataclass
@@ -145,7 +175,7 @@ class StandingPushRecovery:
             if not robot.floating_base:  # the welded foot's CoP and friction, as the corner forces do in 3D
                 for side in robot.feet:
                     stack.add_constraint(WeldedFootLimits(side, mu=mu))
-        self.law = SlidingMode(VariablePower(g.k1, g.k3, g.sigma, g.eta, g.reaching_q), g.lam)
+        self.law = SlidingMode(g.reaching_law(), g.lam)
         self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
         posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
