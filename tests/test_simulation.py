@@ -213,3 +213,17 @@ def test_largest_push_search_brackets_the_fall():
 
     with pytest.raises(ParameterError, match="reaching"):
         StandingGains(reaching="exponential")
+
+
+def test_comparison_laws_are_the_thesis_ones():
+    """Sec. 5.3: Abdallah–Goswami's reflex L̇_x = −k₂ L_x has no position term; CPRL saturates."""
+    from scenarios.controllers import StandingGains
+
+    ag = StandingGains.abdallah_goswami().linear_law()
+    assert ag(np.array([0.05]), np.array([0.2])) == pytest.approx([-0.4])  # −k₂ ċ, k₂ = 2
+    assert ag(np.array([0.3]), np.array([0.0])) == pytest.approx([0.0])
+    cprl = StandingGains.constant_power().reaching_law()
+    s = np.array([-2.0, -0.3, 0.3, 2.0])
+    assert np.allclose(cprl(s), -np.abs(s) ** 3 * np.clip(s / 0.6, -1, 1))
+    with pytest.raises(ParameterError, match="linear"):
+        StandingGains(linear="lqr")

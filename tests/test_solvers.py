@@ -238,3 +238,28 @@ def test_qpsolvers_backends_agree(huron_bent, backend):
     assert isinstance(WeightedQP(backend=backend)._level(0).backend, expected)
     check_physics(huron, state, contacts, other, tol=1e-5)
     assert np.allclose(other.qdd, reference.qdd, atol=1e-3)
+
+
+def test_cascade_regularization_keeps_quadprog_from_cycling():
+    """A HURON level QP (after a 144 N push) on which quadprog 0.1.14 loops for ever when the
+    level's regularisation is 1e-10; with the cascade's default it solves, inside its bounds.
+    Run in a subprocess so that a regression fails by timeout instead of hanging the suite."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data" / "quadprog_cycling_level.npz"
+    script = f"""
+import numpy as np
+from wbc.solvers.cascade import HierarchicalQP
+from wbc.solvers.qp import QuadprogBackend
+d = np.load({str(data)!r})
+H = d["H"] + (HierarchicalQP().regularization - 1e-10) * np.eye(d["H"].shape[0])  # saved with 1e-10 added
+r = QuadprogBackend().solve(H, d["g"], d["A"], d["b"], d["C"], d["l"], d["u"])
+Cz = d["C"] @ r.z
+print(r.solved, float(np.max(np.maximum(d["l"] - Cz, 0) + np.maximum(Cz - d["u"], 0))))
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60,
+                         cwd=Path(__file__).parent.parent)
+    solved, violation = out.stdout.split()
+    assert solved == "True" and float(violation) < 1e-6

@@ -55,6 +55,7 @@ from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
 
 APPROACHES = (1, 2)
 REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
+LINEAR_LAWS = ("sliding_mode", "damping")
 SOLVERS = ("nullspace", "hqp")
 
 
@@ -62,7 +63,8 @@ SOLVERS = ("nullspace", "hqp")
 class StandingGains:
     """Thesis Table 3 values (the defaults) and this project's additions.
 
-    Thesis: reaching, the linear-momentum reaching law (``"variable_power"``,
+    Thesis: linear, the linear-momentum law (``"sliding_mode"``, or
+    ``"damping"`` with k2 for Abdallah–Goswami's reflex); reaching, its reaching law (``"variable_power"``,
     Eq. 21–22, the proposed one; ``"constant_power"`` and ``"constant_rate"``,
     Sec. 5.3's comparisons, with k, rho (ρ), phi (φ)); lam (λ), k1, k3,
     sigma (σ), eta (η) of the variable power law;
@@ -77,6 +79,7 @@ class StandingGains:
     :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone).
     """
 
+    linear: str = "sliding_mode"
     reaching: str = "variable_power"
     lam: float = 1.9
     k1: float = 0.001
@@ -100,10 +103,20 @@ class StandingGains:
     k: float = 1.0
     rho: float = 3.0
     phi: float = 0.6
+    k2: float = 2.0
 
     def __post_init__(self) -> None:
         if self.reaching not in REACHING_LAWS:
             raise ParameterError(f"reaching must be one of {REACHING_LAWS}, got {self.reaching!r}")
+        if self.linear not in LINEAR_LAWS:
+            raise ParameterError(f"linear must be one of {LINEAR_LAWS}, got {self.linear!r}")
+
+    def linear_law(self):
+        """c̈_x,des as a function of the CoM error: the sliding mode (Eq. 16–18, 38) or,
+        for Abdallah and Goswami's reflex phase, L̇_x = −k₂ L_x (c̈ = −k₂ ċ, no position term)."""
+        if self.linear == "damping":
+            return PD(0.0, self.k2)
+        return SlidingMode(self.reaching_law(), self.lam)
 
     def reaching_law(self):
         """The linear-momentum reaching law these gains select."""
@@ -123,6 +136,13 @@ class StandingGains:
     def constant_power(cls) -> "StandingGains":
         """Sec. 5.3's CPRL-SMC comparison: ṡ = −k|s|^ρ sat(s/φ), λ = 2.2, k = 1, ρ = 3, φ = 0.6."""
         return cls(reaching="constant_power", lam=2.2, k=1.0, rho=3.0, phi=0.6)
+
+    @classmethod
+    def abdallah_goswami(cls) -> "StandingGains":
+        """Sec. 5.3's Abdallah–Goswami reflex: L̇_x = −k₂ L_x, Ḣ_y = k₁ (p_x − c_x) (approach 1's
+        form), k₁ = 1, k₂ = 2. Departure: the recovery phase is this controller's posture
+        law (back to home) instead of their descent on the static joint torques G(q)."""
+        return cls(linear="damping", k2=2.0, k_h=1.0)
 
     @classmethod
     def constant_rate(cls) -> "StandingGains":
@@ -175,7 +195,7 @@ class StandingPushRecovery:
             if not robot.floating_base:  # the welded foot's CoP and friction, as the corner forces do in 3D
                 for side in robot.feet:
                     stack.add_constraint(WeldedFootLimits(side, mu=mu))
-        self.law = SlidingMode(g.reaching_law(), g.lam)
+        self.law = g.linear_law()
         self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
         posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
@@ -237,5 +257,6 @@ class StandingPushRecovery:
         h_y = self.angular_target(cop_x, fz_filtered, com_acc)
         self.angular.set_target({"Hy": h_y})
         solution = self.qp.solve(self.stack.build(s))
-        surface = float(self.law.surface(s.com[0] - self.linear.position[0], s.com_velocity[0] - self.linear.velocity[0]))
+        surface = (float(self.law.surface(s.com[0] - self.linear.position[0], s.com_velocity[0] - self.linear.velocity[0]))
+                   if isinstance(self.law, SlidingMode) else float("nan"))
         return solution.tau, StepInfo(solution, h_y, s.mass * com_acc, surface, fz_filtered)

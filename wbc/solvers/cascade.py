@@ -13,9 +13,12 @@ optimal task values are unique and pinning them is exact: no lower level can
 change a higher level's residual (OpenSoT's iHQP, Kanoun et al. 2011). Each
 level keeps its own persistent ProxQP workspace across control steps.
 
-ε is relative to the level objective's scale (default 1e-10): it makes each
+ε is relative to the level objective's scale (default 1e-8): it makes each
 level strictly convex, keeps its solution bounded where the tasks leave
-freedom, and biases the tasks by a negligible amount. Because every level
+freedom, and biases the tasks by a negligible amount. It is not smaller
+because quadprog (0.1.14) can cycle for ever on a level whose Hessian has
+eigenvalues at ε = 1e-10 next to ones near 10 (seen on HURON after a 144 N
+push; the same QP solves at once with ε = 1e-9). Because every level
 carries the same ε whether or not lower levels exist, a level's solution does
 not depend on the levels below it. The weighted QP regularises ε‖x‖².
 """
@@ -132,7 +135,7 @@ class HierarchicalQP(Solver):
         on_failure, tolerance: see :class:`~wbc.solvers.base.Solver`.
     """
 
-    def __init__(self, backend: str = "quadprog", regularization: float = 1e-10, eps_abs: float = 1e-9,
+    def __init__(self, backend: str = "quadprog", regularization: float = 1e-8, eps_abs: float = 1e-9,
                  rcond: float = 1e-9, eliminate_torques: bool = True, on_failure: str = "raise",
                  tolerance: float = 1e-6) -> None:
         super().__init__(on_failure, tolerance)
