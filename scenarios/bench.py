@@ -58,7 +58,7 @@ def run_benchmark(steps: int = 3000, solver: str = "weighted", backend: str | No
     return {
         "scenario": "huron double support: 2 x 4-corner contacts, friction pyramid, torque limits, CoM + posture",
         "solver": solver,
-        "backend": backend or ("proxqp" if solver == "weighted" else "quadprog"),
+        "backend": backend or ("proxqp" if solver == "weighted" else "daqp"),
         "steps": steps,
         "decision_variables": problem.n,
         "equality_rows": problem.equalities.rows,

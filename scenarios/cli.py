@@ -107,7 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="time one control step (state update + build + solve)")
     bench.add_argument("--steps", type=int, default=3000)
     bench.add_argument("--solver", choices=["weighted", "cascade"], default="weighted")
-    bench.add_argument("--backend", default=None, help="proxqp, quadprog or a qpsolvers solver")
+    bench.add_argument("--backend", default=None, help="proxqp, daqp, quadprog or a qpsolvers solver")
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
     bench.set_defaults(func=_bench)
     sub.add_parser("list", help="the known scenarios").set_defaults(func=_list)

@@ -10,7 +10,7 @@ from tasks import (AsConstraint, ComTask, ForceRegularizationTask, FramePosition
                    TorqueLimits, TorqueRegularizationTask)
 from wbc import PD, HierarchicalQP, InfeasibleError, ModelState, NullspaceSolver, Stack, WeightedQP
 from wbc.errors import FormulationError
-from wbc.solvers.qp import ProxQPWorkspace, QpsolversBackend, QuadprogBackend
+from wbc.solvers.qp import DaqpBackend, ProxQPWorkspace, QpsolversBackend, QuadprogBackend
 
 MU = 0.9
 
@@ -54,7 +54,8 @@ def check_physics(robot, state, contacts, solution, tol=1e-6):
     assert np.all(np.abs(solution.tau) <= robot.effort_limit + tol)
 
 
-@pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP()], ids=["weighted", "cascade"])
+@pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP(), HierarchicalQP(backend="quadprog")],
+                         ids=["weighted", "cascade", "cascade-quadprog"])
 def test_solution_satisfies_dynamics_and_friction(huron_bent, rng, solver):
     huron = huron_bent
     stack, state, contacts = standing_stack(huron)
@@ -179,8 +180,9 @@ def _hold_posture_with_weak_motors(stack, robot, state):
     stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), state.q[7:], name="hold")))
 
 
-@pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP(), HierarchicalQP(backend="proxqp")],
-                         ids=["weighted", "cascade", "cascade-proxqp"])
+@pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP(), HierarchicalQP(backend="quadprog"),
+                                    HierarchicalQP(backend="proxqp")],
+                         ids=["weighted", "cascade", "cascade-quadprog", "cascade-proxqp"])
 def test_infeasible_names_the_constraints(huron_bent, solver):
     stack, state, _ = standing_stack(huron_bent)
     _hold_posture_with_weak_motors(stack, huron_bent, state)
@@ -234,7 +236,7 @@ def test_qpsolvers_backends_agree(huron_bent, backend):
     stack, state, contacts = standing_stack(huron)
     reference = WeightedQP(regularization=1e-6).solve(stack.build(state))
     other = WeightedQP(backend=backend, regularization=1e-6).solve(stack.build(state))
-    expected = {"proxqp": ProxQPWorkspace, "quadprog": QuadprogBackend}.get(backend, QpsolversBackend)
+    expected = {"proxqp": ProxQPWorkspace, "quadprog": QuadprogBackend, "daqp": DaqpBackend}.get(backend, QpsolversBackend)
     assert isinstance(WeightedQP(backend=backend)._level(0).backend, expected)
     check_physics(huron, state, contacts, other, tol=1e-5)
     assert np.allclose(other.qdd, reference.qdd, atol=1e-3)
@@ -263,3 +265,7 @@ print(r.solved, float(np.max(np.maximum(d["l"] - Cz, 0) + np.maximum(Cz - d["u"]
                          cwd=Path(__file__).parent.parent)
     solved, violation = out.stdout.split()
     assert solved == "True" and float(violation) < 1e-6
+    d = np.load(data)  # the default back end, DAQP, solves it too (and cannot loop: it has an iteration limit)
+    result = DaqpBackend().solve(d["H"] + 1e-8 * np.eye(d["H"].shape[0]), d["g"], d["A"], d["b"], d["C"], d["l"], d["u"])
+    Cz = d["C"] @ result.z
+    assert result.solved and np.max(np.maximum(d["l"] - Cz, 0) + np.maximum(Cz - d["u"], 0)) < 1e-5

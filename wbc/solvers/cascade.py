@@ -119,14 +119,17 @@ class HierarchicalQP(Solver):
     Redundant or dependent rows therefore cost nothing and cannot make a level
     look infeasible.
 
-    The default back end is quadprog (dual active set): on pinned levels the
-    optimum sits on many active, nearly degenerate rows, where ProxQP 0.8
-    reports PRIMAL_INFEASIBLE although z = 0 is feasible (seen on HURON
-    standing stacks; ``backend="proxqp"`` remains selectable).
+    The default back end is DAQP (dual active set, with an iteration limit
+    and cycling detection). On pinned levels the optimum sits on many active,
+    nearly degenerate rows: there ProxQP 0.8 reports PRIMAL_INFEASIBLE although
+    z = 0 is feasible (seen on HURON standing stacks), and quadprog 0.1.14,
+    which has no iteration limit, looped for ever once (after a 144 N push on
+    HURON), which no control loop can recover from. DAQP and quadprog agree to
+    5e-8 N m on the torques of a pushed HURON run; DAQP costs about 10 % more.
 
     Args:
-        backend: ``"quadprog"``, ``"proxqp"`` (persistent dense workspaces,
-            warm-started) or a qpsolvers solver name.
+        backend: ``"daqp"``, ``"quadprog"``, ``"proxqp"`` (persistent dense
+            workspaces, warm-started) or a qpsolvers solver name.
         regularization: ε, relative to each level objective's scale.
         eps_abs: back-end accuracy (ProxQP).
         rcond: relative singular-value cut-off of the null-space bases.
@@ -135,7 +138,7 @@ class HierarchicalQP(Solver):
         on_failure, tolerance: see :class:`~wbc.solvers.base.Solver`.
     """
 
-    def __init__(self, backend: str = "quadprog", regularization: float = 1e-8, eps_abs: float = 1e-9,
+    def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-9,
                  rcond: float = 1e-9, eliminate_torques: bool = True, on_failure: str = "raise",
                  tolerance: float = 1e-6) -> None:
         super().__init__(on_failure, tolerance)

@@ -90,6 +90,45 @@ class QuadprogBackend:
         return QPResult(z, True, "QUADPROG_SOLVED", -1)
 
 
+class DaqpBackend:
+    """DAQP (Arnström et al.), a dual active-set method with an iteration limit and
+    cycling detection: on a degenerate level it reports a failure instead of
+    looping. Two-sided rows are passed as such; equality rows are marked
+    immutable (DAQP's sense 5); infinite bounds become ±1e30, DAQP's infinity."""
+
+    EQUALITY = 5
+    INFINITY = 1e30
+
+    def __init__(self, iteration_limit: int = 2000) -> None:
+        import daqp
+
+        self._solve = daqp.solve
+        self.iteration_limit = iteration_limit
+
+    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+        from ctypes import c_int
+
+        n = H.shape[0]
+        M = np.vstack([A, C]) if A.size else C
+        if not M.shape[0]:
+            return QPResult(np.linalg.solve(H, -g), True, "DAQP_UNCONSTRAINED", 0)
+        upper = np.minimum(np.concatenate([b, u]), self.INFINITY)
+        lower = np.maximum(np.concatenate([b, l]), -self.INFINITY)
+        sense = np.zeros(M.shape[0], dtype=c_int)
+        sense[: A.shape[0]] = self.EQUALITY
+        x, _, exitflag, info = self._solve(np.ascontiguousarray(H), np.asarray(g, float), np.ascontiguousarray(M),
+                                           upper, lower, sense, iter_limit=self.iteration_limit)
+        solved = exitflag >= 1
+        # on failure z = 0 (the caller's point so far), so that the caller can name the rows it violates
+        z = np.asarray(x, float) if solved else np.zeros(n)
+        return QPResult(z, solved, _DAQP_STATUS.get(exitflag, f"DAQP_EXIT_{exitflag}"), int(info["iterations"]))
+
+
+_DAQP_STATUS = {1: "DAQP_SOLVED", 2: "DAQP_SOFT_SOLVED", -1: "DAQP_INFEASIBLE", -2: "DAQP_CYCLING",
+                -3: "DAQP_UNBOUNDED", -4: "DAQP_ITERATION_LIMIT", -5: "DAQP_NONCONVEX",
+                -6: "DAQP_OVERDETERMINED_INITIAL_SET"}
+
+
 class QpsolversBackend:
     """Any solver known to ``qpsolvers`` (fresh problem every call, for comparison)."""
 
@@ -119,9 +158,11 @@ class QpsolversBackend:
 
 
 def make_backend(name: str, eps_abs: float = 1e-9):
-    """``"proxqp"`` (persistent, warm-started), ``"quadprog"`` or any qpsolvers solver name."""
+    """``"proxqp"`` (persistent, warm-started), ``"quadprog"``, ``"daqp"`` or any qpsolvers solver name."""
     if name == "proxqp":
         return ProxQPWorkspace(eps_abs)
     if name == "quadprog":
         return QuadprogBackend()
+    if name == "daqp":
+        return DaqpBackend()
     return QpsolversBackend(name)
