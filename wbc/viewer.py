@@ -36,6 +36,7 @@ DEFAULT_WEB_PORT = 7000  # meshcat-server's first choice
 COLORS = {"com": 0xE6550D, "com_ref": 0x31A354, "cop": 0x3182BD, "force": 0x756BB1, "push": 0xD62728,
           "polygon": 0x222222}
 FORCE_SCALE = 0.002  # m per N
+SEND_TOLERANCE = 1e-5  # m (and rotation-matrix entries): smaller changes of a node are not sent
 STATUS_PERIOD = 0.5  # wall seconds between refreshes of the status panel
 PUSH_SCALE = 0.004
 CAMERA_POSITION = (1.2, -2.2, 0.9)
@@ -262,13 +263,18 @@ class MeshcatViewer:
             self._outbox.put_nowait(item)
 
     def _send_frames(self) -> None:
+        sent: dict[str, np.ndarray] = {}  # what the server holds: unchanged nodes (feet, hidden arrows) are skipped
         while True:
             item = self._outbox.get()
             if item is None:
                 return
             transforms, status = item
             for path, T in transforms.items():
+                last = sent.get(path)
+                if last is not None and np.allclose(T, last, rtol=0.0, atol=SEND_TOLERANCE):
+                    continue
                 self.vis[path].set_transform(T)
+                sent[path] = T
             if status is not None:
                 self.set_status(status)
             self.display_times.append(time.perf_counter())
