@@ -16,7 +16,9 @@
 * ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
   contact points| (a check of the estimator), during the run.
 
-The first 10 ms (contacts settling after the reset) are left out of all of them.
+The first 100 ms (or, if earlier, until the first push) are left out of all of them:
+after the reset, pybullet's contacts settle (the CoP swings by 3 cm for about 60 ms
+on HURON).
 """
 
 from __future__ import annotations
@@ -51,12 +53,14 @@ def chattering_index(tau: np.ndarray) -> float:
     return float(np.sqrt(np.mean(second**2)) / scale) if scale > 0 else 0.0
 
 
-SETTLE = 0.01  # s: the first samples, before the contacts have settled, are left out
+SETTLE = 0.1  # s: the first samples, before the contacts have settled, are left out
 
 
 def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | None, wall: float) -> dict:
     sim_seconds = float(log["t"][-1] + (log["t"][1] - log["t"][0]) if log["t"].size > 1 else 0.0)
-    keep = log["t"] >= SETTLE
+    keep = log["t"] >= min([SETTLE] + [p.start for p in pushes])  # a push is never left out
+    if not keep.any():  # a run shorter than the settling time: keep it all
+        keep[:] = True
     log = {k: (v[keep] if isinstance(v, np.ndarray) and v.ndim and v.shape[0] == keep.size else v) for k, v in log.items()}
     t = log["t"]
     com_x, cop_x = log["com"][:, 0], log["cop"][:, 0]

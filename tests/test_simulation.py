@@ -186,12 +186,12 @@ def test_welded_foot_limits_predict_the_planar_ground_reaction(rng):
 
 
 def test_constant_rate_reaching_law_chatters_where_the_variable_power_law_does_not():
-    """Thesis Sec. 5.3.1 (Fig. 39): with the constant rate law −k sgn(s) the torques chatter."""
+    """Thesis Sec. 5.3.1 (Fig. 39): with the constant rate law −k sgn(s) the torques chatter
+    on the sliding surface, i.e. while standing (pushed, the robot is in the reaching phase)."""
     from scenarios.controllers import StandingGains
 
     def index(gains):
-        m = run(Scenario("law", approach=1, pushes=(Push((45.0, 0.0, 0.0), 0.1, 0.1),), duration=1.2,
-                         gains=gains)).metrics
+        m = run(Scenario("law", approach=1, duration=0.6, gains=gains)).metrics
         assert not m["fell"]
         return m["chattering_index"]
 
