@@ -227,3 +227,31 @@ def test_comparison_laws_are_the_thesis_ones():
     assert np.allclose(cprl(s), -np.abs(s) ** 3 * np.clip(s / 0.6, -1, 1))
     with pytest.raises(ParameterError, match="linear"):
         StandingGains(linear="lqr")
+
+
+def test_posture_momentum_is_the_posture_laws_angular_momentum_with_the_feet_held(rng):
+    """trunk="posture_momentum": Ḣ_y from the posture law's accelerations and the least-squares
+    base acceleration for still soles, against Pinocchio's own centroidal momentum rate."""
+    import pinocchio as pin
+
+    from scenarios.controllers import StandingGains, StandingPushRecovery
+
+    robot = robots.load("huron")
+    controller = StandingPushRecovery(robot, gains=StandingGains(trunk="posture_momentum"))
+    q = robot.nominal_configuration()
+    q[7:] += rng.normal(0.0, 0.05, robot.na)
+    v = np.concatenate([np.zeros(6), rng.normal(0.0, 0.3, robot.na)])
+    s = controller.state.update(q, v)
+    value = controller.posture_momentum()
+    p = controller.posture
+    qdd = np.zeros(robot.nv)
+    qdd[p.v_idx] = p.law(s.q[p.q_idx] - p.position, s.v[p.v_idx] - p.velocity)
+    soles = [s.frame(f.sole_frame) for f in robot.feet.values()]
+    J = np.vstack([f.jacobian for f in soles])
+    drift = np.concatenate([f.drift for f in soles])
+    qdd[:6] = np.linalg.lstsq(J[:, :6], -(J[:, 6:] @ qdd[6:] + drift), rcond=None)[0]
+    data = robot.model.createData()
+    pin.computeCentroidalMomentumTimeVariation(robot.model, data, q, v, qdd)
+    assert value == pytest.approx(data.dhg.angular[1], abs=1e-9)
+    with pytest.raises(ParameterError, match="trunk"):
+        StandingGains(trunk="none")

@@ -56,6 +56,7 @@ from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
 APPROACHES = (1, 2)
 REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
 LINEAR_LAWS = ("sliding_mode", "damping")
+TRUNK_FEEDBACK = ("pitch_pd", "posture_momentum")
 SOLVERS = ("nullspace", "hqp")
 
 
@@ -72,14 +73,18 @@ class StandingGains:
     Ours: fz_cutoff_hz, the second-order low-pass on F_z (the thesis does not
     give its cut-off); one_sided, keep only Ḣ_y,des ≥ 0 in approach 2, the
     thesis's "only the positive Ḣ" (Sec. 5.2); lateral_kp, spin_damping and
-    secondary_weight for the components the planar model lacks; trunk_kp
-    [N m/rad] and trunk_kd [N m s/rad], a trunk-pitch PD added to Ḣ_y,des, and
+    secondary_weight for the components the planar model lacks; trunk, what
+    restores the trunk pitch through Ḣ_y,des: ``"pitch_pd"``, a PD of gains
+    trunk_kp [N m/rad] and trunk_kd [N m s/rad] on the base pitch, or
+    ``"posture_momentum"``, the angular-momentum rate of the posture law
+    (:meth:`StandingPushRecovery.posture_momentum`); and
     reaching_q [1/s], the linear term of the reaching law (see
     :meth:`StandingPushRecovery.angular_target` and
     :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone).
     """
 
     linear: str = "sliding_mode"
+    trunk: str = "pitch_pd"
     reaching: str = "variable_power"
     lam: float = 1.9
     k1: float = 0.001
@@ -110,6 +115,8 @@ class StandingGains:
             raise ParameterError(f"reaching must be one of {REACHING_LAWS}, got {self.reaching!r}")
         if self.linear not in LINEAR_LAWS:
             raise ParameterError(f"linear must be one of {LINEAR_LAWS}, got {self.linear!r}")
+        if self.trunk not in TRUNK_FEEDBACK:
+            raise ParameterError(f"trunk must be one of {TRUNK_FEEDBACK}, got {self.trunk!r}")
 
     def linear_law(self):
         """c̈_x,des as a function of the CoM error: the sliding mode (Eq. 16–18, 38) or,
@@ -242,9 +249,31 @@ class StandingPushRecovery:
         else:
             value = g.k_h * ((cop_x - s.com[0]) * fz + s.com[2] * s.mass * com_acc)
             value = max(value, 0.0) if g.one_sided else value
+        if g.trunk == "posture_momentum":
+            return value + self.posture_momentum()
         base = s.frame(self.base_frame)
         pitch = float(np.arctan2(base.rotation[0, 2], base.rotation[2, 2]))
         return value - g.trunk_kp * pitch - g.trunk_kd * float(base.velocity[4])
+
+    def posture_momentum(self) -> float:
+        """Ḣ_y that the posture law's joint accelerations φ_N would produce, A_H,y q̈ + Ȧ_H,y q̇.
+
+        Floating base: with the base acceleration that best keeps both soles still
+        (least squares; φ_N need not respect the closed chain through both feet).
+        An alternative to the trunk-pitch PD (``StandingGains.trunk``): on 3D HURON
+        at 80 N it gave CoP 0.119 m (0.112 with the PD) but a 1.0 mm steady CoM
+        offset (0.1 mm); on the planar model it recovers 45 N with approach 1,
+        which the PD does not.
+        """
+        s, p = self.state, self.posture
+        qdd = np.zeros(self.robot.nv)
+        qdd[p.v_idx] = p.acceleration + p.law(s.q[p.q_idx] - p.position, s.v[p.v_idx] - p.velocity)
+        if self.robot.floating_base:
+            soles = [s.frame(foot.sole_frame) for foot in self.robot.feet.values()]
+            J = np.vstack([f.jacobian for f in soles])
+            drift = np.concatenate([f.drift for f in soles])
+            qdd[:6] = -np.linalg.lstsq(J[:, :6], J[:, 6:] @ qdd[6:] + drift, rcond=None)[0]
+        return float(s.Ag[4] @ qdd + s.Ag_drift[4])
 
     def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
         """Joint torques for state (q, v) and the measured CoP and total normal force."""
