@@ -1,4 +1,4 @@
-"""The ``wbc`` command line: list, run (metrics.json keys, log, plots), bench, errors."""
+"""The ``wbc`` command line: list, run (metrics.json keys, log, plots), maxpush, bench, errors."""
 
 import json
 
@@ -43,3 +43,14 @@ def test_bench_prints_json(capsys):
 def test_unknown_scenario_is_a_clear_error(capsys):
     assert main(["run", "no-such-push"]) == 2
     assert "unknown scenario 'no-such-push'" in capsys.readouterr().err
+
+
+def test_maxpush_writes_the_bracket_and_its_trials(tmp_path, capsys):
+    # a wide bracket: only its two ends are tried (40 N survives, 400 N topples HURON)
+    code = main(["maxpush", "thesis-80N-approach2", "--low", "40", "--high", "400", "--tolerance", "400",
+                 "--settle", "1.0", "--out", str(tmp_path)])
+    assert code == 0
+    report = json.loads((tmp_path / "thesis-80N-approach2" / "maxpush.json").read_text())
+    assert report["survived_n"] == 40.0 and report["fell_n"] == 400.0
+    assert report["trials"] == [{"force_n": 40.0, "fell": False}, {"force_n": 400.0, "fell": True}]
+    assert "largest push survived: 40.0 N (falls at 400.0 N)" in capsys.readouterr().out
