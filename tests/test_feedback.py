@@ -77,3 +77,16 @@ def test_low_pass_attenuates_and_passes_dc():
     assert max(abs(x) for x in tone[1000:]) < 0.01
     with pytest.raises(ParameterError):
         LowPass(600.0, 1000.0)
+
+
+def test_the_printed_ooura_mori_rule_agrees_where_it_should():
+    """Eq. 31–34 on the reaching-time integral mapped to (0, ∞): the closed forms at M = 5,
+    tanh-sinh on the variable power law at M = 10 (see wbc.reaching_time on why M matters)."""
+    for s0 in (0.8, -0.3, 2.0):
+        assert reaching_time(ConstantPower(1.95, 0.5), s0, method="ooura-mori", M=5) == pytest.approx(
+            abs(s0) ** 0.5 / (1.95 * 0.5), rel=1e-5)
+        assert reaching_time(ConstantRate(0.05), s0, method="ooura-mori", M=5) == pytest.approx(abs(s0) / 0.05, rel=1e-5)
+    law = VariablePower(1.0, 7.0, 1.0, 1.0, q=5.0)
+    assert reaching_time(law, 0.5, method="ooura-mori", M=10) == pytest.approx(reaching_time(law, 0.5), rel=1e-4)
+    with pytest.raises(ParameterError, match="method"):
+        reaching_time(law, 0.5, method="simpson")
