@@ -52,6 +52,7 @@ def test_recording_is_self_contained_and_the_server_is_gone(recording):
     assert "MeshCat.Viewer" in html and "http://" not in html.split("<script>")[0]
     assert viewer.frames == pytest.approx(0.4 * 30, abs=1)
     assert viewer.vis.window.server_proc.poll() is not None  # no server left behind
+    assert viewer._sender.poll() is not None  # nor the sender process
 
 
 def test_viewer_does_not_change_the_run(recording):

@@ -10,18 +10,21 @@ clock), independent of the 1 kHz control loop; ``record`` keeps every
 displayed frame in a Meshcat animation that :meth:`save_html` writes as one
 self-contained HTML file (no server needed to open it).
 
-Sending is done by a background thread that always takes the newest frame
-(older ones are dropped), so the control loop never waits on Meshcat's
-synchronous zmq round trips. The Meshcat server is a subprocess of this one
+Sending is done by a subprocess (:mod:`wbc.meshcat_sender`) fed without
+waiting (a frame is dropped while the previous one is still queued), so the
+control loop neither waits on Meshcat's synchronous zmq round trips nor
+shares its GIL with them. The Meshcat server is a subprocess of this one
 (:meth:`close` ends it) unless the viewer attaches to a running one.
 """
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import io
-import queue
-import threading
+import json
+import subprocess
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -36,7 +39,7 @@ DEFAULT_WEB_PORT = 7000  # meshcat-server's first choice
 COLORS = {"com": 0xE6550D, "com_ref": 0x31A354, "cop": 0x3182BD, "force": 0x756BB1, "push": 0xD62728,
           "polygon": 0x222222}
 FORCE_SCALE = 0.002  # m per N
-SEND_TOLERANCE = 1e-5  # m (and rotation-matrix entries): smaller changes of a node are not sent
+SENDER_START_TIMEOUT = 30.0  # s
 STATUS_PERIOD = 0.5  # wall seconds between refreshes of the status panel
 PUSH_SCALE = 0.004
 CAMERA_POSITION = (1.2, -2.2, 0.9)
@@ -98,6 +101,11 @@ class _Plane:
 
     def intrinsic_transform(self) -> np.ndarray:
         return np.eye(4)
+
+
+def _end_process(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        process.kill()
 
 
 def _check_server(zmq_url: str, timeout: float = 2.0) -> None:
@@ -188,15 +196,12 @@ class MeshcatViewer:
         self.viz.initViewer(viewer=self.vis)
         self.viz.loadViewerModel(rootNodeName=robot.name)
         self._setup_markers(max_forces)
-        self._outbox: queue.Queue = queue.Queue(maxsize=1)
-        self._sender = threading.Thread(target=self._send_frames, name="meshcat-sender", daemon=True)
-        self._sender.start()
+        self._start_sender()
         self.animation = Animation(default_framerate=fps) if record else None
         self.frames = 0
         self._last_time = -np.inf
         self._wall_start = time.perf_counter()
         self._status_time = -np.inf
-        self.display_times: list[float] = []
 
     def _setup_markers(self, max_forces: int) -> None:
         g, vis = self.g, self.vis
@@ -251,33 +256,45 @@ class MeshcatViewer:
             self._status_time = now
             rate = t / (now - self._wall_start) if now > self._wall_start else 0.0
             status = f"t = {t:4.2f} s\n{rate:4.2f} x real time\n{frame.text}"
-        self._post((transforms, status))
+        self._post(transforms)
+        if status is not None:  # three nodes every half second: sent from here
+            self.set_status(status)
 
-    def _post(self, item) -> None:
-        """Hand the newest frame to the sender, dropping one it has not taken yet."""
-        try:
-            self._outbox.put_nowait(item)
-        except queue.Full:
-            with contextlib.suppress(queue.Empty):  # the sender may have taken it meanwhile
-                self._outbox.get_nowait()
-            self._outbox.put_nowait(item)
+    def _start_sender(self) -> None:
+        """The sender subprocess (:mod:`wbc.meshcat_sender`) and the PAIR socket that feeds it."""
+        import zmq
 
-    def _send_frames(self) -> None:
-        sent: dict[str, np.ndarray] = {}  # what the server holds: unchanged nodes (feet, hidden arrows) are skipped
-        while True:
-            item = self._outbox.get()
-            if item is None:
-                return
-            transforms, status = item
-            for path, T in transforms.items():
-                last = sent.get(path)
-                if last is not None and np.allclose(T, last, rtol=0.0, atol=SEND_TOLERANCE):
-                    continue
-                self.vis[path].set_transform(T)
-                sent[path] = T
-            if status is not None:
-                self.set_status(status)
-            self.display_times.append(time.perf_counter())
+        self._zmq = zmq
+        self._pair = zmq.Context.instance().socket(zmq.PAIR)
+        self._pair.setsockopt(zmq.LINGER, 0)
+        self._pair.setsockopt(zmq.SNDHWM, 1)
+        self._pair.bind("tcp://127.0.0.1:*")
+        endpoint = self._pair.getsockopt_string(zmq.LAST_ENDPOINT)
+        self._progress = (0, 0.0, 0.0)  # frames sent, first and last send times
+        self._sender = subprocess.Popen([sys.executable, "-m", "wbc.meshcat_sender", self.vis.window.zmq_url, endpoint])
+        atexit.register(_end_process, self._sender)  # and the sender ends itself if this process dies
+        if not self._pair.poll(int(SENDER_START_TIMEOUT * 1000)) or self._pair.recv() != b"ready":
+            self.close()
+            raise ViewerError(f"the viewer's sender process did not start within {SENDER_START_TIMEOUT:.0f} s")
+
+    def _post(self, transforms: dict[str, np.ndarray]) -> None:
+        """Hand a frame to the sender without waiting; it is dropped if the last one is still queued."""
+        paths = json.dumps(list(transforms)).encode()
+        matrices = np.ascontiguousarray(np.array(list(transforms.values()), dtype=np.float64))
+        with contextlib.suppress(self._zmq.Again):
+            self._pair.send_multipart([paths, matrices.tobytes()], self._zmq.NOBLOCK)
+        self._drain()
+
+    def _drain(self, until: bytes | None = None, timeout: float = 0.0) -> bool:
+        """Read the sender's reports (frame counts); with ``until``, wait for that one."""
+        while self._pair.poll(int(timeout * 1000) if until else 0):
+            message = self._pair.recv()
+            if message.startswith(b"sent "):
+                count, first, last = message.split()[1:]
+                self._progress = (int(count), float(first), float(last))
+            elif message == until:
+                return True
+        return False
 
     def _transforms(self, frame: Frame) -> dict[str, np.ndarray]:
         model = self.robot.model
@@ -355,14 +372,23 @@ class MeshcatViewer:
 
     def displayed_fps(self) -> float | None:
         """Frames actually sent to Meshcat per wall-clock second."""
-        if len(self.display_times) < 2:
+        if self._sender.poll() is None:
+            self._drain()
+        count, first, last = self._progress
+        if count < 2 or last <= first:
             return None
-        return (len(self.display_times) - 1) / (self.display_times[-1] - self.display_times[0])
+        return (count - 1) / (last - first)
 
     def _stop_sender(self) -> None:
-        if self._sender.is_alive():
-            self._post(None)
-            self._sender.join(timeout=10)
+        """Let the sender send what is queued, then end it."""
+        if self._sender.poll() is None:
+            if self._pair.poll(5000, self._zmq.POLLOUT):
+                self._pair.send(b"stop")
+                self._drain(until=b"stopped", timeout=10.0)
+            try:
+                self._sender.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self._sender.kill()
 
     def save_html(self, path: str) -> str:
         """Write the recorded run as a self-contained HTML animation.
