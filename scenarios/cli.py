@@ -37,6 +37,7 @@ def _maxpush(args) -> int:
     import os
 
     from .maxpush import largest_push
+    from .outputs import run_folder
     from .thesis import get
 
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver)
@@ -50,9 +51,7 @@ def _maxpush(args) -> int:
         print(f"  recovers even at {args.high} N")
     else:
         print(f"  largest push survived: {result.survived:.1f} N (falls at {result.fell:.1f} N)")
-    out_dir = os.path.join(args.out, scenario.name if scenario.robot == "huron" else f"{scenario.name}-{scenario.robot}")
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, "maxpush.json")
+    path = os.path.join(run_folder(args.out, scenario.name, scenario.robot), "maxpush.json")
     with open(path, "w") as f:
         json.dump({"scenario": scenario.name, "robot": scenario.robot, "approach": scenario.approach,
                    "solver": scenario.solver, "survived_n": result.survived, "fell_n": result.fell,

@@ -11,12 +11,17 @@ from .plots import write_plots
 from .scenario import RunResult
 
 
+def run_folder(out: str, scenario: str, robot: str) -> str:
+    """``OUT/<scenario>[-<robot>]`` (no suffix for HURON), created if missing."""
+    folder = os.path.join(out, scenario if robot == "huron" else f"{scenario}-{robot}")
+    os.makedirs(folder, exist_ok=True)
+    return folder
+
+
 def save_run(result: RunResult, out: str) -> str:
     """Write ``OUT/<scenario>[-<robot>]/{metrics.json, log.npz, *.png}``; returns the directory."""
     m = result.metrics
-    name = result.scenario.name if m["robot"] == "huron" else f"{result.scenario.name}-{m['robot']}"
-    out_dir = os.path.join(out, name)
-    os.makedirs(out_dir, exist_ok=True)
+    out_dir = run_folder(out, result.scenario.name, m["robot"])
     with open(os.path.join(out_dir, "metrics.json"), "w") as f:
         json.dump(m, f, indent=2)
     np.savez_compressed(os.path.join(out_dir, "log.npz"), joint_names=np.array(result.joint_names), **result.log)

@@ -44,8 +44,7 @@ class WeldedFootLimits(Constraint):
         if not mu > 0 or f_min < 0:
             raise ParameterError(f"{name}: need mu > 0 and f_min >= 0, got mu={mu}, f_min={f_min}")
         self.side, self.mu, self.f_min, self.name = side, float(mu), float(f_min), name
-        self.row_names = [f"{name}[cop_front]", f"{name}[cop_back]", f"{name}[normal]",
-                          f"{name}[friction+]", f"{name}[friction-]"]
+        self.row_names = ["cop_front", "cop_back", "normal", "friction+", "friction-"]  # the stack adds the name
 
     def bind(self, stack: "Stack") -> None:
         robot = stack.robot

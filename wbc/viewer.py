@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
+import zmq
 
 from robots import Robot
 
@@ -113,8 +114,6 @@ def _check_server(zmq_url: str, timeout: float = 2.0) -> None:
 
     meshcat-python's own connection blocks forever on a dead address.
     """
-    import zmq
-
     if not zmq_url.startswith("tcp://") or ":" not in zmq_url[6:]:
         raise ViewerError(f"a meshcat server address looks like tcp://127.0.0.1:6000, got {zmq_url!r}")
     socket = zmq.Context.instance().socket(zmq.REQ)
@@ -262,9 +261,6 @@ class MeshcatViewer:
 
     def _start_sender(self) -> None:
         """The sender subprocess (:mod:`wbc.meshcat_sender`) and the PAIR socket that feeds it."""
-        import zmq
-
-        self._zmq = zmq
         self._pair = zmq.Context.instance().socket(zmq.PAIR)
         self._pair.setsockopt(zmq.LINGER, 0)
         self._pair.setsockopt(zmq.SNDHWM, 1)
@@ -281,8 +277,8 @@ class MeshcatViewer:
         """Hand a frame to the sender without waiting; it is dropped if the last one is still queued."""
         paths = json.dumps(list(transforms)).encode()
         matrices = np.ascontiguousarray(np.array(list(transforms.values()), dtype=np.float64))
-        with contextlib.suppress(self._zmq.Again):
-            self._pair.send_multipart([paths, matrices.tobytes()], self._zmq.NOBLOCK)
+        with contextlib.suppress(zmq.Again):
+            self._pair.send_multipart([paths, matrices.tobytes()], zmq.NOBLOCK)
         self._drain()
 
     def _drain(self, until: bytes | None = None, timeout: float = 0.0) -> bool:
@@ -382,7 +378,7 @@ class MeshcatViewer:
     def _stop_sender(self) -> None:
         """Let the sender send what is queued, then end it."""
         if self._sender.poll() is None:
-            if self._pair.poll(5000, self._zmq.POLLOUT):
+            if self._pair.poll(5000, zmq.POLLOUT):
                 self._pair.send(b"stop")
                 self._drain(until=b"stopped", timeout=10.0)
             try:

@@ -5,6 +5,7 @@ Every back end solves  min ½ zᵀHz + gᵀz  s.t.  A z = b,  l ≤ C z ≤ u.
 
 from __future__ import annotations
 
+from ctypes import c_int
 from dataclasses import dataclass
 
 import numpy as np
@@ -106,8 +107,6 @@ class DaqpBackend:
         self.iteration_limit = iteration_limit
 
     def solve(self, H, g, A, b, C, l, u) -> QPResult:
-        from ctypes import c_int
-
         n = H.shape[0]
         M = np.vstack([A, C]) if A.size else C
         if not M.shape[0]:
