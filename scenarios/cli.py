@@ -8,6 +8,8 @@ import sys
 
 from wbc.errors import ParameterError, WbcError
 
+from .scenario import CONTROLLERS
+
 
 def _bench(args) -> int:
     from .bench import format_report, run_benchmark
@@ -40,8 +42,9 @@ def _maxpush(args) -> int:
     from .outputs import run_folder
     from .thesis import get
 
-    scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver)
-    print(f"{scenario.name} on {scenario.robot}, approach {scenario.approach}, solver {scenario.solver}: "
+    scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
+                                               controller=args.controller)
+    print(f"{scenario.name} on {scenario.robot}, {scenario.label()}: "
           f"bisecting the push in [{args.low}, {args.high}] N to {args.tolerance} N", flush=True)
     result = largest_push(scenario, args.low, args.high, args.tolerance, args.settle,
                           log=lambda line: print(line, flush=True))
@@ -53,7 +56,8 @@ def _maxpush(args) -> int:
         print(f"  largest push survived: {result.survived:.1f} N (falls at {result.fell:.1f} N)")
     path = os.path.join(run_folder(args.out, scenario.name, scenario.robot), "maxpush.json")
     with open(path, "w") as f:
-        json.dump({"scenario": scenario.name, "robot": scenario.robot, "approach": scenario.approach,
+        json.dump({"scenario": scenario.name, "robot": scenario.robot, "controller": scenario.controller,
+                   "approach": scenario.approach,
                    "solver": scenario.solver, "survived_n": result.survived, "fell_n": result.fell,
                    "trials": [{"force_n": force, "fell": fell} for force, fell in result.trials]}, f, indent=2)
     print(f"  {path}")
@@ -69,7 +73,7 @@ def _run(args) -> int:
     if noise is not None and len(noise) != 2:
         raise ParameterError(f"--ft-noise takes FORCE,TORQUE standard deviations, got {args.ft_noise!r}")
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
-                                               ft_noise=noise)
+                                               controller=args.controller, ft_noise=noise)
     viewer = None
     if args.viewer or args.record or args.viewer_url:
         import robots
@@ -92,7 +96,7 @@ def _run(args) -> int:
     out_dir = save_run(result, args.out)
     m = result.metrics
     status = f"FELL ({m['fall_reason']})" if m["fell"] else "recovered"
-    print(f"{scenario.name} on {m['robot']}, approach {m['approach']}, solver {m['solver']}: {status}")
+    print(f"{scenario.name} on {m['robot']}, {scenario.label()}: {status}")
     print(f"  CoP peak {m['cop_peak_m']:.3f} m, CoM peak {m['com_peak_m']:.3f} m, recovery "
           f"{m['recovery_time_s'] if m['recovery_time_s'] is not None else 'n/a'} s, steady-state CoM error "
           f"{m['steady_state_com_error_m'] * 1e3:.2f} mm, real-time factor {m['real_time_factor']:.2f}")
@@ -115,6 +119,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--robot", choices=["huron", "talos_legs", "huron_sagittal"], default=None)
     run.add_argument("--approach", type=int, choices=[1, 2], default=None)
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
+    run.add_argument("--controller", choices=CONTROLLERS, default=None,
+                     help="momentum (the thesis's), or a Sec. 5.3 comparison: lqr, stephens")
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
     run.add_argument("--viewer", action="store_true", help="show the run live in Meshcat (prints the URL)")
     run.add_argument("--viewer-url", metavar="tcp://HOST:PORT", default=None,
@@ -130,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     maxpush.add_argument("--robot", choices=["huron", "talos_legs", "huron_sagittal"], default=None)
     maxpush.add_argument("--approach", type=int, choices=[1, 2], default=None)
     maxpush.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
+    maxpush.add_argument("--controller", choices=CONTROLLERS, default=None,
+                     help="momentum (the thesis's), or a Sec. 5.3 comparison: lqr, stephens")
     maxpush.add_argument("--low", type=float, default=40.0, help="a force expected to be survived [N]")
     maxpush.add_argument("--high", type=float, default=200.0, help="a force expected to topple the robot [N]")
     maxpush.add_argument("--tolerance", type=float, default=2.0, help="bracket width to stop at [N]")

@@ -25,6 +25,6 @@ def save_run(result: RunResult, out: str) -> str:
     with open(os.path.join(out_dir, "metrics.json"), "w") as f:
         json.dump(m, f, indent=2)
     np.savez_compressed(os.path.join(out_dir, "log.npz"), joint_names=np.array(result.joint_names), **result.log)
-    title = f"{result.scenario.name}: {m['robot']}, approach {m['approach']}, {m['solver']}"
+    title = f"{result.scenario.name}: {m['robot']}, {result.scenario.label()}"
     write_plots(result.log, result.joint_names, out_dir, title)
     return out_dir

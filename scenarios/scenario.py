@@ -20,16 +20,23 @@ from wbc.errors import ParameterError, StateError, WbcError
 from wbc.sim import PlanarSim, Push, PybulletSim
 from wbc.viewer import Frame
 
-from .controllers import StandingGains, StandingPushRecovery
+from .controllers import JointSpaceLQR, LqrGains, StandingGains, StandingPushRecovery
 from .metrics import compute_metrics
+
+
+CONTROLLERS = ("momentum", "lqr", "stephens")
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """Everything a run needs. ``robot`` is a name known to :func:`robots.load`."""
+    """Everything a run needs. ``robot`` is a name known to :func:`robots.load`;
+    ``controller`` one of :data:`CONTROLLERS`: the thesis's momentum controller
+    (``approach``, ``solver`` and ``gains`` apply to it) or a Sec. 5.3 comparison,
+    the joint-space LQR or Stephens's integral CoP control (``lqr_gains``)."""
 
     name: str
     robot: str = "huron"
+    controller: str = "momentum"
     approach: int = 2
     solver: str = "hqp"
     pushes: tuple[Push, ...] = ()
@@ -37,7 +44,18 @@ class Scenario:
     ft_noise: tuple[float, float] = (0.0, 0.0)
     gains: StandingGains = field(default_factory=StandingGains)
     mu: float = 0.9
+    lqr_gains: LqrGains = field(default_factory=LqrGains)
     description: str = ""
+
+    def __post_init__(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise ParameterError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
+
+    def label(self) -> str:
+        """The controller in words: ``approach 2, solver hqp``, ``joint-space LQR``..."""
+        if self.controller == "momentum":
+            return f"approach {self.approach}, solver {self.solver}"
+        return {"lqr": "joint-space LQR", "stephens": "Stephens integral CoP control"}[self.controller]
 
     def with_options(self, **changes) -> "Scenario":
         """A copy with some fields changed (``robot``, ``approach``, ``solver``...)."""
@@ -83,11 +101,12 @@ def _frame(controller, sim, scenario: Scenario, q, cop, t, info) -> Frame:
     """What the viewer shows now: CoM, its reference, CoP, contact forces and the push."""
     state = controller.state
     forces = []
-    for name, contact in controller.stack.contacts.items():
-        for fid, force in zip(contact.point_frames, info.solution.force(name)):
-            forces.append((state.frame(fid).position.copy(), force.copy()))
+    if info.solution is not None:
+        for name, contact in controller.stack.contacts.items():
+            for fid, force in zip(contact.point_frames, info.solution.force(name)):
+                forces.append((state.frame(fid).position.copy(), force.copy()))
     reference = state.com.copy()
-    reference[0] = controller.linear.position[0]
+    reference[0] = controller.com_reference[0]
     active = [p for p in scenario.pushes if p.active(t)]
     push = (sim.push_point(active[0]), np.asarray(active[0].force, float)) if active else None
     text = f"push {np.linalg.norm(active[0].force):.0f} N" if active else ""
@@ -113,14 +132,22 @@ def _ankle_x(robot, state, q0) -> float:
     return float(np.mean([state.frame(f.sole_frame).position[0] for f in robot.feet.values()]))
 
 
+def make_controller(scenario: Scenario, robot, dt: float):
+    """The scenario's controller for ``robot`` at control period ``dt``."""
+    home = _home_posture(robot)
+    if scenario.controller == "momentum":
+        return StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
+                                    home=home, dt=dt)
+    return JointSpaceLQR(robot, home, scenario.lqr_gains, cop_control=scenario.controller == "stephens", dt=dt)
+
+
 def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     q0 = robot.nominal_configuration()
     sim.reset(q0)
     if robot.floating_base:  # one unpowered millisecond: contact forces and sensor readings exist
         sim.step(np.zeros(robot.na))
         sim.time = 0.0
-    controller = StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
-                                      home=_home_posture(robot), dt=dt)
+    controller = make_controller(scenario, robot, dt)
     if viewer is not None and robot.feet:
         viewer.set_support_polygon(support_polygon(robot, q0))
     steps = int(round(scenario.duration / dt))
@@ -156,8 +183,9 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["surface"].append(info.sliding_surface)
         log["fz"].append(info.fz_filtered)
         log["push"].append(float(any(p.active(t) for p in scenario.pushes)))
-        log["violation"].append(max([0.0] + [a for _, a in info.solution.violations(1e-6)]))
-        log["qp_ok"].append(float(info.solution.ok))
+        solution = info.solution
+        log["violation"].append(max([0.0] + [a for _, a in solution.violations(1e-6)]) if solution else 0.0)
+        log["qp_ok"].append(float(solution.ok) if solution else 1.0)
         if viewer is not None and viewer.due(t):
             viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info))
         if k % 10 == 0:
@@ -171,6 +199,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     metrics = compute_metrics(arrays, scenario.pushes, robot.joint_names, fell, reason, wall)
     metrics["scenario"] = scenario.name
     metrics["robot"] = robot.name
+    metrics["controller"] = scenario.controller
     metrics["approach"] = scenario.approach
     metrics["solver"] = scenario.solver
     return RunResult(scenario, metrics, arrays, list(robot.joint_names))

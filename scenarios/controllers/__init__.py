@@ -1,5 +1,6 @@
 """The thesis's reference controllers, built from ``tasks`` on the ``wbc`` core."""
 
+from .lqr import JointSpaceLQR, LqrGains
 from .standing import StandingGains, StandingPushRecovery
 
-__all__ = ["StandingGains", "StandingPushRecovery"]
+__all__ = ["JointSpaceLQR", "LqrGains", "StandingGains", "StandingPushRecovery"]

@@ -159,9 +159,10 @@ class StandingGains:
 
 @dataclass
 class StepInfo:
-    """What the controller decided this step (for logs and plots)."""
+    """What the controller decided this step (for logs and plots); ``solution`` is None
+    for controllers that solve no stack (:mod:`.lqr`)."""
 
-    solution: Solution
+    solution: Solution | None
     h_y_desired: float
     l_x_desired: float
     sliding_surface: float
@@ -221,6 +222,11 @@ class StandingPushRecovery:
         # the trunk: the free-flyer's frame, or the planar model's hip link
         self.base_frame = robot.model.names[1] if robot.floating_base else "hip"
         self._reference_set = False
+
+    @property
+    def com_reference(self) -> np.ndarray:
+        """CoM reference of the linear-momentum task (world) [m]."""
+        return self.linear.position
 
     def set_com_reference(self, com: np.ndarray) -> None:
         """CoM reference of the linear-momentum and lateral tasks (world) [m]."""
