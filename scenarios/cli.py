@@ -73,7 +73,8 @@ def _run(args) -> int:
     if noise is not None and len(noise) != 2:
         raise ParameterError(f"--ft-noise takes FORCE,TORQUE standard deviations, got {args.ft_noise!r}")
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
-                                               controller=args.controller, ft_noise=noise)
+                                               controller=args.controller, ft_noise=noise,
+                                               control_period=args.control_period)
     viewer = None
     if args.viewer or args.record or args.viewer_url:
         import robots
@@ -121,6 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     run.add_argument("--controller", choices=CONTROLLERS, default=None,
                      help="momentum (the thesis's), or a Sec. 5.3 comparison: lqr, stephens")
+    run.add_argument("--control-period", type=float, default=None, metavar="SECONDS",
+                     help="run the controller every SECONDS (a multiple of the 1 ms simulation step; default 0.001)")
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
     run.add_argument("--viewer", action="store_true", help="show the run live in Meshcat (prints the URL)")
     run.add_argument("--viewer-url", metavar="tcp://HOST:PORT", default=None,

@@ -25,6 +25,7 @@ from .metrics import compute_metrics
 
 
 CONTROLLERS = ("momentum", "lqr", "stephens")
+FALL_CHECK_PERIOD = 0.01  # s
 
 
 @dataclass(frozen=True)
@@ -32,7 +33,9 @@ class Scenario:
     """Everything a run needs. ``robot`` is a name known to :func:`robots.load`;
     ``controller`` one of :data:`CONTROLLERS`: the thesis's momentum controller
     (``approach``, ``solver`` and ``gains`` apply to it) or a Sec. 5.3 comparison,
-    the joint-space LQR or Stephens's integral CoP control (``lqr_gains``)."""
+    the joint-space LQR or Stephens's integral CoP control (``lqr_gains``).
+    ``control_period`` [s] is a multiple of the 1 ms simulation step: the controller
+    runs (and the log samples) once per period, its torques held in between."""
 
     name: str
     robot: str = "huron"
@@ -44,12 +47,20 @@ class Scenario:
     ft_noise: tuple[float, float] = (0.0, 0.0)
     gains: StandingGains = field(default_factory=StandingGains)
     mu: float = 0.9
+    control_period: float = 1e-3
     lqr_gains: LqrGains = field(default_factory=LqrGains)
     description: str = ""
 
     def __post_init__(self) -> None:
         if self.controller not in CONTROLLERS:
             raise ParameterError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
+
+    def control_steps(self, dt: float) -> int:
+        """Simulation steps per control period."""
+        steps = int(round(self.control_period / dt))
+        if steps < 1 or abs(steps * dt - self.control_period) > 1e-9:
+            raise ParameterError(f"control period {self.control_period} s must be a multiple of the {dt} s simulation step")
+        return steps
 
     def label(self) -> str:
         """The controller in words: ``approach 2, solver hqp``, ``joint-space LQR``..."""
@@ -147,7 +158,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     if robot.floating_base:  # one unpowered millisecond: contact forces and sensor readings exist
         sim.step(np.zeros(robot.na))
         sim.time = 0.0
-    controller = make_controller(scenario, robot, dt)
+    controller = make_controller(scenario, robot, scenario.control_period)
     if viewer is not None and robot.feet:
         viewer.set_support_polygon(support_polygon(robot, q0))
     steps = int(round(scenario.duration / dt))
@@ -157,7 +168,12 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     log = {k: [] for k in names}
     fell, reason = False, None
     wall = time.perf_counter()
+    hold = scenario.control_steps(dt)
+    check_every = max(1, int(round(FALL_CHECK_PERIOD / (hold * dt))))
     for k in range(steps):
+        if k % hold:  # between control steps the torques are held (zero-order hold)
+            sim.step(tau, scenario.pushes)
+            continue
         t = k * dt
         q, v = sim.state()
         try:
@@ -188,7 +204,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["qp_ok"].append(float(solution.ok) if solution else 1.0)
         if viewer is not None and viewer.due(t):
             viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info))
-        if k % 10 == 0:
+        if (k // hold) % check_every == 0:
             reason = sim.fallen(q, cop)
             if reason:
                 fell = True
@@ -200,6 +216,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     metrics["scenario"] = scenario.name
     metrics["robot"] = robot.name
     metrics["controller"] = scenario.controller
+    metrics["control_period_s"] = scenario.control_period
     metrics["approach"] = scenario.approach
     metrics["solver"] = scenario.solver
     return RunResult(scenario, metrics, arrays, list(robot.joint_names))

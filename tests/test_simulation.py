@@ -95,6 +95,17 @@ def test_huron_recovers_from_80N(approach):
     assert m["max_constraint_violation"] <= 1e-6
 
 
+def test_a_slower_control_period_holds_the_torques_between_control_steps():
+    with pytest.raises(ParameterError, match="multiple of the 0.001 s simulation step"):
+        run(_short("odd", control_period=0.0025))
+    result = run(_short("t80-4ms", control_period=0.004, pushes=(Push((80.0, 0, 0), 0.5, 0.1, height=0.1),),
+                        duration=1.5))
+    m, t = result.metrics, result.log["t"]
+    assert np.allclose(np.diff(t), 0.004) and np.isclose(m["sim_seconds"], 1.5)
+    assert not m["fell"], m["fall_reason"]
+    assert m["cop_peak_m"] < 0.172
+
+
 def test_huron_two_pushes():
     pushes = (Push((60.0, 0, 0), 0.5, 0.1), Push((60.0, 0, 0), 1.5, 0.1))
     m = run(_short("two", pushes=pushes, duration=3.0)).metrics
