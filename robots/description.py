@@ -126,6 +126,12 @@ class Robot:
         foot = self.foot(side)
         return [f"{foot.sole_frame}_corner_{i}" for i in range(4)]
 
+    def sole_corners(self, q: np.ndarray) -> np.ndarray:
+        """World positions (one row each) of every foot's four sole corners at configuration ``q``."""
+        data = self.model.createData()
+        pin.framesForwardKinematics(self.model, data, q)
+        return np.array([data.oMf[self.frame_id(c)].translation for side in self.feet for c in self.corner_frames(side)])
+
     def foot(self, side: str) -> FootDescription:
         if side not in self.feet:
             raise RobotDescriptionError(f"{self.name} has no foot {side!r}; feet: {sorted(self.feet)}")

@@ -13,6 +13,8 @@
 * ``chattering_index``: rms of the torques' second difference over rms of the
   torques (all joints, whole run): about 0 for smooth torques, about 1 or more
   when they switch sign from step to step.
+* ``cop_at_edge_s``: time the CoP from pybullet's contact points spends within
+  2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
 * ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
   contact points| (a check of the estimator), during the run.
 
@@ -53,6 +55,17 @@ def chattering_index(tau: np.ndarray) -> float:
     return float(np.sqrt(np.mean(second**2)) / scale) if scale > 0 else 0.0
 
 
+def _edge_time(log: dict) -> float:
+    """Seconds with the contact-point CoP within ``EDGE_BAND`` of the soles' x extent (``log["sole_x"]``)."""
+    t, x = log["t"], log["cop_contacts"][:, 0]
+    if t.size < 2:
+        return 0.0
+    back, front = log["sole_x"]
+    near = np.isfinite(x) & ((x >= front - EDGE_BAND) | (x <= back + EDGE_BAND))
+    return float(np.sum(near) * (t[1] - t[0]))
+
+
+EDGE_BAND = 0.002
 SETTLE = 0.1  # s: the first samples, before the contacts have settled, are left out
 
 
@@ -80,6 +93,7 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "steady_state_com_error_m": float(np.mean(np.abs(com_x[tail] - com0))),
         "peak_torque_nm": {name: float(np.max(np.abs(log["tau"][:, i]))) for i, name in enumerate(joint_names)},
         "chattering_index": chattering_index(log["tau"]),
+        "cop_at_edge_s": _edge_time(log),
         "cop_estimate_error_m": float(np.max(np.abs(cop_x[finite] - log["cop_contacts"][finite, 0]))) if finite.any() else None,
         "max_constraint_violation": float(np.max(log["violation"])) if log["violation"].size else 0.0,
         "qp_fallbacks": int(np.sum(log["qp_ok"] == 0.0)),

@@ -13,7 +13,6 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import pinocchio as pin
 
 import robots
 from wbc.errors import ParameterError, StateError, WbcError
@@ -128,9 +127,7 @@ def support_polygon(robot, q) -> np.ndarray:
     """Convex hull (in order, on the ground) of the sole corners at configuration q."""
     from scipy.spatial import ConvexHull
 
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, q)
-    corners = np.array([data.oMf[robot.frame_id(c)].translation for side in robot.feet for c in robot.corner_frames(side)])
+    corners = robot.sole_corners(q)
     hull = ConvexHull(corners[:, :2])
     return corners[hull.vertices]
 
@@ -169,6 +166,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     fell, reason = False, None
     wall = time.perf_counter()
     hold = scenario.control_steps(dt)
+    tau = np.zeros(robot.na)  # replaced at step 0, the first control step
     check_every = max(1, int(round(FALL_CHECK_PERIOD / (hold * dt))))
     for k in range(steps):
         if k % hold:  # between control steps the torques are held (zero-order hold)
@@ -212,6 +210,8 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     wall = time.perf_counter() - wall
     arrays = {k: np.asarray(v, dtype=float) for k, v in log.items()}
     arrays["ankle_x"] = np.array(ankle_x)
+    corners_x = robot.sole_corners(q0)[:, 0]
+    arrays["sole_x"] = np.array([corners_x.min(), corners_x.max()])
     metrics = compute_metrics(arrays, scenario.pushes, robot.joint_names, fell, reason, wall)
     metrics["scenario"] = scenario.name
     metrics["robot"] = robot.name

@@ -1,7 +1,5 @@
 """Robot models: HURON against huron.md, the sagittal model against the 3D one, Talos, loaders."""
 
-import os
-
 import numpy as np
 import pinocchio as pin
 import pytest

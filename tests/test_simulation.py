@@ -92,6 +92,7 @@ def test_huron_recovers_from_80N(approach):
     m = result.metrics
     assert not m["fell"], m["fall_reason"]
     assert m["cop_peak_m"] < 0.172  # inside the sole (toe at 0.172 m from the ankle)
+    assert m["cop_at_edge_s"] == 0.0  # the feet stay flat
     assert m["max_constraint_violation"] <= 1e-6
 
 

@@ -100,12 +100,8 @@ class JointSpaceLQR:
         self.ankle_torque = self.model.tau_eq[self.ankles].copy()
         self.state.update(q0, np.zeros(robot.nv))
         self.com_reference = self.state.com.copy()
-        self.cop_range = self._sole_range()
-
-    def _sole_range(self) -> tuple[float, float]:
-        xs = [self.state.frame(f.sole_frame).position[0] for f in self.robot.feet.values()]
-        soles = [f.sole for f in self.robot.feet.values()]
-        return min(xs) - min(s.back for s in soles), max(xs) + min(s.front for s in soles)
+        corners_x = robot.sole_corners(q0)[:, 0]
+        self.cop_range = (corners_x.min(), corners_x.max())
 
     def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
         s = self.state.update(q, v)
