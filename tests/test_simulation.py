@@ -267,3 +267,50 @@ def test_posture_momentum_is_the_posture_laws_angular_momentum_with_the_feet_hel
     assert value == pytest.approx(data.dhg.angular[1], abs=1e-9)
     with pytest.raises(ParameterError, match="trunk"):
         StandingGains(trunk="none")
+
+
+@pytest.mark.parametrize("name", ["huron", "huron_sagittal"])
+def test_static_torque_descent_is_a_newton_step_back_to_upright(name, rng):
+    """Abdallah–Goswami's recovery, q̇_ref = −J⁻¹G: a small displacement along the free
+    motion (soles still) is undone in one unit of time, to first order, on top of the step
+    from home to the nearby posture of zero static torque (HURON's feet put its CoM 6 mm
+    ahead of the ankles)."""
+    import pinocchio as pin
+
+    from scenarios.controllers import StandingGains, StandingPushRecovery
+    from wbc.linearization import linearize_standing
+
+    robot = robots.load(name)
+    controller = StandingPushRecovery(robot, approach=1, gains=StandingGains.abdallah_goswami())
+    q0 = robot.nominal_configuration()
+    N = linearize_standing(robot, q0).N
+    controller.state.update(q0, np.zeros(robot.nv))
+    at_home = controller.static_torque_velocity()
+    q = pin.integrate(robot.model, q0, N @ rng.normal(0.0, 1e-3, N.shape[1]))
+    controller.state.update(q, np.zeros(robot.nv))
+    displacement = pin.difference(robot.model, q0, q)
+    step = controller.static_torque_velocity() - at_home
+    assert np.allclose(step, -displacement, atol=0.05 * np.abs(displacement).max())
+
+
+def test_abdallah_goswami_switches_its_reflex_by_the_com_speed():
+    """Reflex (momentum level) on above reflex_on, off again below reflex_off; recovery always."""
+    from scenarios.controllers import StandingGains, StandingPushRecovery
+
+    robot = robots.load("huron")
+    controller = StandingPushRecovery(robot, approach=1, gains=StandingGains.abdallah_goswami())
+    q, cop = robot.nominal_configuration(), np.array([0.006, 0.0, 0.0])
+    names = lambda: {t.name for t, _, _ in controller.stack.tasks}  # noqa: E731
+    controller.compute(q, np.zeros(robot.nv), cop, 364.0)
+    assert "L_x" not in names() and "posture" in names()
+    v = np.zeros(robot.nv)
+    v[0] = 0.2  # the base (and the CoM) moving forward at 0.2 m/s
+    controller.compute(q, v, cop, 364.0)
+    assert {"L_x", "H_y", "posture"} <= names()
+    v[0] = 0.03  # between the thresholds: stays on
+    controller.compute(q, v, cop, 364.0)
+    assert "L_x" in names()
+    controller.compute(q, np.zeros(robot.nv), cop, 364.0)
+    assert "L_x" not in names()
+    with pytest.raises(ParameterError, match="reflex_off"):
+        StandingGains(reflex_on=0.01, reflex_off=0.05)

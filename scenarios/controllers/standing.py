@@ -43,6 +43,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from robots import Robot
 from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, JointPositionLimits, LinearMomentumTask,
@@ -51,12 +52,14 @@ from wbc import ModelState, Stack
 from wbc.errors import ParameterError
 from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower, SlidingMode, VariablePower
 from wbc.filters import LowPass
+from wbc.linearization import linearize_standing
 from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
 
 APPROACHES = (1, 2)
 REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
 LINEAR_LAWS = ("sliding_mode", "damping")
 TRUNK_FEEDBACK = ("pitch_pd", "posture_momentum")
+POSTURE_LAWS = ("home", "static_torque")
 SOLVERS = ("nullspace", "hqp")
 
 
@@ -77,7 +80,11 @@ class StandingGains:
     restores the trunk pitch through Ḣ_y,des: ``"pitch_pd"``, a PD of gains
     trunk_kp [N m/rad] and trunk_kd [N m s/rad] on the base pitch, or
     ``"posture_momentum"``, the angular-momentum rate of the posture law
-    (:meth:`StandingPushRecovery.posture_momentum`); and
+    (:meth:`StandingPushRecovery.posture_momentum`); posture, the lower level:
+    ``"home"`` (Eq. 50–54, back to the home posture) or ``"static_torque"``
+    (Abdallah and Goswami's recovery phase, gain k_static, with the reflex
+    switched on above reflex_on and off below reflex_off [m/s] of |ċ_x|; see
+    :meth:`StandingPushRecovery.static_torque_velocity`); and
     reaching_q [1/s], the linear term of the reaching law (see
     :meth:`StandingPushRecovery.angular_target` and
     :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone).
@@ -85,6 +92,7 @@ class StandingGains:
 
     linear: str = "sliding_mode"
     trunk: str = "pitch_pd"
+    posture: str = "home"
     reaching: str = "variable_power"
     lam: float = 1.9
     k1: float = 0.001
@@ -109,6 +117,9 @@ class StandingGains:
     rho: float = 3.0
     phi: float = 0.6
     k2: float = 2.0
+    k_static: float = 1.5
+    reflex_on: float = 0.05
+    reflex_off: float = 0.01
 
     def __post_init__(self) -> None:
         if self.reaching not in REACHING_LAWS:
@@ -117,6 +128,10 @@ class StandingGains:
             raise ParameterError(f"linear must be one of {LINEAR_LAWS}, got {self.linear!r}")
         if self.trunk not in TRUNK_FEEDBACK:
             raise ParameterError(f"trunk must be one of {TRUNK_FEEDBACK}, got {self.trunk!r}")
+        if self.posture not in POSTURE_LAWS:
+            raise ParameterError(f"posture must be one of {POSTURE_LAWS}, got {self.posture!r}")
+        if not 0 <= self.reflex_off <= self.reflex_on:
+            raise ParameterError(f"need 0 <= reflex_off <= reflex_on, got {self.reflex_off}, {self.reflex_on}")
 
     def linear_law(self):
         """c̈_x,des as a function of the CoM error: the sliding mode (Eq. 16–18, 38) or,
@@ -146,10 +161,10 @@ class StandingGains:
 
     @classmethod
     def abdallah_goswami(cls) -> "StandingGains":
-        """Sec. 5.3's Abdallah–Goswami reflex: L̇_x = −k₂ L_x, Ḣ_y = k₁ (p_x − c_x) (approach 1's
-        form), k₁ = 1, k₂ = 2. Departure: the recovery phase is this controller's posture
-        law (back to home) instead of their descent on the static joint torques G(q)."""
-        return cls(linear="damping", k2=2.0, k_h=1.0)
+        """Sec. 5.3's Abdallah–Goswami controller, k₁ = 1, k₂ = 2, k = 1.5. Reflex phase:
+        L̇_x = −k₂ L_x, Ḣ_y = k₁ (p_x − c_x) (approach 1's form); recovery phase: the
+        descent on the static joint torques, q̈ = −k(q̇ + J⁻¹G)."""
+        return cls(linear="damping", k2=2.0, k_h=1.0, posture="static_torque", k_static=1.5)
 
     @classmethod
     def constant_rate(cls) -> "StandingGains":
@@ -206,8 +221,16 @@ class StandingPushRecovery:
         self.law = g.linear_law()
         self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
-        posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
+        self.static_map = None
+        if g.posture == "static_torque":
+            q_home = robot.nominal_configuration()
+            q_home[robot.nq - robot.na :] = self.home
+            self.static_map = self._static_newton_map(q_home)
+            posture_law = PD(0.0, g.k_static)
+        else:
+            posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
         self.posture = stack.add(PostureTask(posture_law, self.home, name="posture"), priority=2)
+        self.reflex = True  # the momentum level is in the stack (Abdallah–Goswami switches it by phase)
         self.lateral = None
         if robot.floating_base:  # the components the planar model does not have
             self.lateral = stack.add(ComTask(PD(g.lateral_kp), np.zeros(3), axes="y", name="com_y"), priority=2,
@@ -281,11 +304,62 @@ class StandingPushRecovery:
             qdd[:6] = -np.linalg.lstsq(J[:, :6], J[:, 6:] @ qdd[6:] + drift, rcond=None)[0]
         return float(s.Ag[4] @ qdd + s.Ag_drift[4])
 
+    def static_torque_velocity(self) -> np.ndarray:
+        """v_ref = −N J⁻¹ g(q): the Newton step towards zero static torques along the free motion.
+
+        Abdallah and Goswami's recovery phase (thesis Sec. 5.3): q̈ = −k(q̇ + J⁻¹G) with
+        Ġ = J q̇ drives the static joint torques G to zero (a statically stable posture).
+        With both feet down the motion is the free motion of :mod:`wbc.linearization`: G
+        becomes its generalized gravity g = Nᵀ G(q), N the home basis projected on the
+        motions that keep the soles still at q, and J = ∂g/∂z is taken at the home
+        posture (central differences; the thesis evaluates J at q).
+        """
+        N, g = self._static_gravity(self.state)
+        return -N @ np.linalg.solve(self.static_map[1], g)
+
+    def _static_gravity(self, state: ModelState) -> tuple[np.ndarray, np.ndarray]:
+        """(N, Nᵀ G(q)) at the state's configuration."""
+        N = self.static_map[0]
+        if self.robot.floating_base:
+            J = np.vstack([state.frame(foot.sole_frame).jacobian for foot in self.robot.feet.values()])
+            N = N - np.linalg.pinv(J) @ (J @ N)
+        return N, N.T @ state.gravity
+
+    def _static_newton_map(self, q_home: np.ndarray, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+        """(N at home, J = ∂(Nᵀ G)/∂z at home) for :meth:`static_torque_velocity`."""
+        N0 = linearize_standing(self.robot, q_home).N
+        self.static_map = (N0, None)
+        scratch = ModelState(self.robot)
+        zero = np.zeros(self.robot.nv)
+        J = np.zeros((N0.shape[1], N0.shape[1]))
+        for i in range(N0.shape[1]):
+            plus = self._static_gravity(scratch.update(pin.integrate(self.robot.model, q_home, eps * N0[:, i]), zero))[1]
+            minus = self._static_gravity(scratch.update(pin.integrate(self.robot.model, q_home, -eps * N0[:, i]), zero))[1]
+            J[:, i] = (plus - minus) / (2 * eps)
+        return N0, J
+
+    def _switch_phase(self) -> None:
+        """Abdallah–Goswami: the momentum reflex runs while |ċ_x| is above ``reflex_on`` and
+        until it drops below ``reflex_off``; the recovery (posture level) runs throughout."""
+        speed = abs(float(self.state.com_velocity[0]))
+        reflex = speed > self.gains.reflex_on or (self.reflex and speed > self.gains.reflex_off)
+        if reflex != self.reflex:
+            for task in (self.linear, self.angular):
+                if reflex:
+                    self.stack.add(task, priority=1)
+                else:
+                    self.stack.remove(task.name)
+            self.reflex = reflex
+
     def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
         """Joint torques for state (q, v) and the measured CoP and total normal force."""
         s = self.state.update(q, v)
         if not self._reference_set:
             self.set_com_reference(s.com.copy())
+        if self.static_map is not None:
+            self._switch_phase()
+            p = self.posture
+            p.set_reference(s.q[p.q_idx], self.static_torque_velocity()[p.v_idx])
         fz_filtered = self.fz_filter(fz)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
         com_acc = float(self.linear.com_acceleration(s)[0])
