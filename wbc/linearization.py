@@ -97,15 +97,17 @@ def linearize_standing(robot: Robot, q0: np.ndarray, eps: float = 1e-6) -> Stand
             r -= _sole_jacobian(robot, data, q).T @ f_eq
         return r
 
-    n = N.shape[1]
-    K_r = np.zeros((n, n))
-    for i in range(n):
-        plus = residual(pin.integrate(model, q0, eps * N[:, i]))
-        minus = residual(pin.integrate(model, q0, -eps * N[:, i]))
-        K_r[:, i] = N.T @ (plus - minus) / (2 * eps)
+    K_r = N.T @ free_motion_derivative(model, q0, N, residual, eps)
     M = pin.crba(model, data, q0)
     M = np.triu(M) + np.triu(M, 1).T
     return StandingModel(q0.copy(), N, N.T @ M @ N, 0.5 * (K_r + K_r.T), B_r, tau_eq)
+
+
+def free_motion_derivative(model: pin.Model, q0: np.ndarray, N: np.ndarray, fn, eps: float = 1e-6) -> np.ndarray:
+    """∂fn/∂z at z = 0 for q(z) = q0 ⊕ N z, by central differences (one column per column of N)."""
+    columns = [(np.asarray(fn(pin.integrate(model, q0, eps * n))) - np.asarray(fn(pin.integrate(model, q0, -eps * n))))
+               / (2 * eps) for n in N.T]
+    return np.column_stack(columns)
 
 
 def lqr_gain(model: StandingModel, joint_weight: np.ndarray, velocity_weight: np.ndarray,

@@ -43,7 +43,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from robots import Robot
 from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, JointPositionLimits, LinearMomentumTask,
@@ -52,7 +51,7 @@ from wbc import ModelState, Stack
 from wbc.errors import ParameterError
 from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower, SlidingMode, VariablePower
 from wbc.filters import LowPass
-from wbc.linearization import linearize_standing
+from wbc.linearization import free_motion_derivative, linearize_standing
 from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
 
 APPROACHES = (1, 2)
@@ -329,13 +328,9 @@ class StandingPushRecovery:
         """(N at home, J = ∂(Nᵀ G)/∂z at home) for :meth:`static_torque_velocity`."""
         N0 = linearize_standing(self.robot, q_home).N
         self.static_map = (N0, None)
-        scratch = ModelState(self.robot)
-        zero = np.zeros(self.robot.nv)
-        J = np.zeros((N0.shape[1], N0.shape[1]))
-        for i in range(N0.shape[1]):
-            plus = self._static_gravity(scratch.update(pin.integrate(self.robot.model, q_home, eps * N0[:, i]), zero))[1]
-            minus = self._static_gravity(scratch.update(pin.integrate(self.robot.model, q_home, -eps * N0[:, i]), zero))[1]
-            J[:, i] = (plus - minus) / (2 * eps)
+        scratch, zero = ModelState(self.robot), np.zeros(self.robot.nv)
+        J = free_motion_derivative(self.robot.model, q_home, N0,
+                                   lambda q: self._static_gravity(scratch.update(q, zero))[1], eps)
         return N0, J
 
     def _switch_phase(self) -> None:
