@@ -34,6 +34,14 @@ def test_run_writes_metrics_log_and_plots(tmp_path, capsys):
     assert "recovered" in capsys.readouterr().out
 
 
+def test_run_selects_the_controller_and_its_period(tmp_path, capsys):
+    assert main(["run", "quiet-standing", "--controller", "lqr", "--control-period", "0.002", "--out", str(tmp_path)]) == 0
+    metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
+    assert metrics["controller"] == "lqr" and metrics["control_period_s"] == 0.002 and not metrics["fell"]
+    assert np.load(tmp_path / "quiet-standing" / "log.npz")["tau"].shape == (1500, 12)
+    assert "joint-space LQR: recovered" in capsys.readouterr().out
+
+
 def test_bench_prints_json(capsys):
     assert main(["bench", "--steps", "50", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
