@@ -15,6 +15,8 @@
   when they switch sign from step to step.
 * ``cop_at_edge_s``: time the CoP from pybullet's contact points spends within
   2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
+* ``qp_fallbacks`` / ``qp_partial_steps``: control steps that held the previous
+  solution (the QP failed) / that kept only the levels above a failed one.
 * ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
   contact points| (a check of the estimator), during the run.
 
@@ -97,6 +99,7 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "cop_estimate_error_m": float(np.max(np.abs(cop_x[finite] - log["cop_contacts"][finite, 0]))) if finite.any() else None,
         "max_constraint_violation": float(np.max(log["violation"])) if log["violation"].size else 0.0,
         "qp_fallbacks": int(np.sum(log["qp_ok"] == 0.0)),
+        "qp_partial_steps": int(np.sum(log["qp_partial"])),
         "sim_seconds": sim_seconds,
         "wall_seconds": float(wall),
         "real_time_factor": float(sim_seconds / wall) if wall > 0 else None,

@@ -161,7 +161,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     steps = int(round(scenario.duration / dt))
     ankle_x = _ankle_x(robot, controller.state, q0)
     names = ("t", "com", "cop", "cop_contacts", "tau", "q", "h_y_des", "l_x_des", "surface", "fz", "push",
-             "violation", "qp_ok")
+             "violation", "qp_ok", "qp_partial")
     log = {k: [] for k in names}
     fell, reason = False, None
     wall = time.perf_counter()
@@ -200,6 +200,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         solution = info.solution
         log["violation"].append(max([0.0] + [a for _, a in solution.violations(1e-6)]) if solution else 0.0)
         log["qp_ok"].append(float(solution.ok) if solution else 1.0)
+        log["qp_partial"].append(float(solution is not None and solution.unsolved_priority is not None))
         if viewer is not None and viewer.due(t):
             viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info))
         if (k // hold) % check_every == 0:

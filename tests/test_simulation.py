@@ -107,6 +107,16 @@ def test_a_slower_control_period_holds_the_torques_between_control_steps():
     assert m["cop_peak_m"] < 0.172
 
 
+@pytest.mark.parametrize("force", [(-45.0, 0.0, 0.0), (0.0, 80.0, 0.0), (50.0, 50.0, 0.0)],
+                         ids=["backward-45N", "sideways-80N", "diagonal-71N"])
+def test_huron_recovers_from_pushes_in_other_directions(force):
+    """Backward (the heel is 0.05 m behind the ankle), sideways and diagonal pushes; a
+    level the back end cannot solve must not make the step hold a stale solution."""
+    m = run(_short("dir", pushes=(Push(force, 0.5, 0.1, height=0.1),), duration=2.5)).metrics
+    assert not m["fell"], m["fall_reason"]
+    assert m["qp_fallbacks"] == 0
+
+
 def test_huron_two_pushes():
     pushes = (Push((60.0, 0, 0), 0.5, 0.1), Push((60.0, 0, 0), 1.5, 0.1))
     m = run(_short("two", pushes=pushes, duration=3.0)).metrics

@@ -204,6 +204,28 @@ def test_conflicting_equalities_are_named(huron_bent):
     assert any("kick" in n or "hold" in n for n, _ in info.value.violated)
 
 
+def test_a_failed_lower_level_keeps_the_levels_above(huron_bent, caplog):
+    """If the QP of priority 2 fails, the step returns priority 1's optimum (it meets every hard
+    constraint), marks priority 2 unsolved and says so: the same solution as the stack without
+    the lower levels."""
+    from wbc.solvers.qp import QPResult
+
+    stack, state, contacts = standing_stack(huron_bent)
+    solver = HierarchicalQP()
+    level = solver._level(1)
+    level.solve = lambda n, *rows: (QPResult(np.zeros(n), False, "FORCED_FAILURE", 0), np.zeros(n), np.zeros(0))
+    with caplog.at_level("WARNING", logger="wbc.solvers"):
+        solution = solver.solve(stack.build(state))
+    assert solution.ok and solution.unsolved_priority == 2
+    assert "priority 2 unsolved" in caplog.text and "FORCED_FAILURE" in caplog.text
+    check_physics(huron_bent, state, contacts, solution)
+    stack.remove("posture")
+    stack.remove("torque_reg")
+    alone = HierarchicalQP().solve(stack.build(state))
+    assert alone.unsolved_priority is None
+    assert np.allclose(solution.x, alone.x, atol=1e-8)
+
+
 def test_fallback_holds_the_previous_solution(huron_bent, caplog):
     stack, state, _ = standing_stack(huron_bent)
     solver = WeightedQP(on_failure="previous")

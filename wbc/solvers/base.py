@@ -28,6 +28,9 @@ class Solution:
         status: back-end status per level.
         iterations: back-end iterations per level.
         solve_time: wall time of the solve [s].
+        unsolved_priority: the first priority level whose QP failed while the levels
+            above it had been solved (:class:`HierarchicalQP` then returns their
+            optimum); None when every level was solved.
     """
 
     x: np.ndarray
@@ -38,6 +41,7 @@ class Solution:
     iterations: list[int] = field(default_factory=list)
     solve_time: float = 0.0
     error: Exception | None = None
+    unsolved_priority: int | None = None
 
     @property
     def qdd(self) -> np.ndarray:

@@ -30,7 +30,7 @@ from scipy.linalg import lapack, solve_triangular
 
 from ..errors import InfeasibleError, SolverError
 from ..formulation import Problem, Rows, stack_rows
-from .base import Solution, Solver
+from .base import Solution, Solver, log
 from .qp import make_backend
 from .reduction import TorqueElimination
 
@@ -119,6 +119,15 @@ class HierarchicalQP(Solver):
     Redundant or dependent rows therefore cost nothing and cannot make a level
     look infeasible.
 
+    A level whose QP fails after a higher one was solved does not fail the
+    step: the higher levels' optimum, which meets every hard constraint, is
+    returned with ``unsolved_priority`` set and a warning logged (the levels
+    below are left out for that step). DAQP reported a pinned level of HURON's
+    standing stack infeasible after a 45 N backward push although z = 0 met
+    every row (quadprog solved it; DAQP needed 1e-4 regularisation, and a
+    retry at 1e-4 made a 60 N backward push fall that this rule survives);
+    holding the previous step's solution instead, as before, let the robot fall.
+
     The default back end is DAQP (dual active set, with an iteration limit
     and cycling detection). On pinned levels the optimum sits on many active,
     nearly degenerate rows: there ProxQP 0.8 reports PRIMAL_INFEASIBLE although
@@ -158,17 +167,18 @@ class HierarchicalQP(Solver):
     def _solve(self, problem: Problem) -> Solution:
         reduced = self._reduction.reduce(problem) if self.eliminate_torques else None
         if reduced is not None:
-            x, status, iterations = self._cascade(reduced)
+            x, status, iterations, unsolved = self._cascade(reduced)
             x = self._reduction.expand(x)
         else:
-            x, status, iterations = self._cascade(problem)
+            x, status, iterations, unsolved = self._cascade(problem)
         self._check_hard(problem, x, status, 0)
-        return Solution(x, problem.layout, problem, True, status, iterations)
+        return Solution(x, problem.layout, problem, True, status, iterations, unsolved_priority=unsolved)
 
-    def _cascade(self, problem: Problem) -> tuple[np.ndarray, list[str], list[int]]:
+    def _cascade(self, problem: Problem) -> tuple[np.ndarray, list[str], list[int], int | None]:
+        """(x, status and iterations per level, the first unsolved priority or None)."""
         n = problem.n
         x, Z = affine_nullspace(problem.equalities.A, problem.equalities.lower, self.rcond)
-        status, iterations = [], []
+        status, iterations, unsolved = [], [], None
         self._check_hard(problem, x, ["equalities"], 0, inequalities=False)
         ineq = problem.inequalities
         stages = [(lvl.priority, lvl.equalities, lvl.inequalities) for lvl in problem.levels]
@@ -201,7 +211,11 @@ class HierarchicalQP(Solver):
             iterations.append(result.iterations)
             candidate = x + Z @ z
             if not result.solved or not np.all(np.isfinite(candidate)):
-                self._raise_failure(problem, ineq, candidate, status, priority)
+                if k == 0:
+                    self._raise_failure(problem, ineq, candidate, status, priority)
+                log.warning("priority %s unsolved [%s]: keeping the levels above", priority, ",".join(status))
+                unsolved = priority
+                break
             x = candidate
             if last:
                 continue
@@ -209,7 +223,7 @@ class HierarchicalQP(Solver):
             if objective.rows:
                 _, N = affine_nullspace(objective.A @ Z, np.zeros(objective.rows), self.rcond)
                 Z = Z @ N
-        return x, status, iterations
+        return x, status, iterations, unsolved
 
     def _raise_failure(self, problem, ineq, x, status, priority) -> None:
         if not np.all(np.isfinite(x)):
@@ -240,7 +254,7 @@ class WeightedQP(HierarchicalQP):
         super().__init__(backend, regularization, eps_abs, eliminate_torques=eliminate_torques,
                          on_failure=on_failure, tolerance=tolerance)
 
-    def _cascade(self, problem: Problem) -> tuple[np.ndarray, list[str], list[int]]:
+    def _cascade(self, problem: Problem) -> tuple[np.ndarray, list[str], list[int], int | None]:
         n = problem.n
         objective, soft = problem.stacked()
         result, x, _ = self._level(0).solve(n, objective, soft, problem.equalities, problem.inequalities,
@@ -248,4 +262,4 @@ class WeightedQP(HierarchicalQP):
         status = [result.status]
         if not result.solved or not np.all(np.isfinite(x)):
             self._raise_failure(problem, problem.inequalities, x, status, 1)
-        return x, status, [result.iterations]
+        return x, status, [result.iterations], None
