@@ -26,10 +26,9 @@ def base_link_pose(com_position, com_xyzw, inertial_position, inertial_xyzw) -> 
     ``inertial_*`` is the inertial frame in the link frame (pybullet's
     ``getDynamicsInfo(body, -1)[3:5]``).
     """
-    world_com = pin.SE3(quaternion_matrix(com_xyzw), np.asarray(com_position, float))
-    link_com = pin.SE3(quaternion_matrix(inertial_xyzw), np.asarray(inertial_position, float))
-    world_link = world_com * link_com.inverse()
-    return world_link.translation.copy(), world_link.rotation.copy()
+    # world_link = world_com * link_com⁻¹
+    rotation = quaternion_matrix(com_xyzw) @ quaternion_matrix(inertial_xyzw).T
+    return np.asarray(com_position, float) - rotation @ np.asarray(inertial_position, float), rotation
 
 
 def to_pinocchio(base_position, base_rotation, com_linear_world, angular_world, inertial_position,

@@ -212,23 +212,31 @@ class PybulletSim:
         pybullet fills the joint reactions during a step: right after :meth:`reset`
         they are zero until the first :meth:`step`.
         """
+        return self._read_feet()[0]
+
+    def _read_feet(self) -> tuple[dict[str, SensorWrench], dict[str, tuple[float, np.ndarray]]]:
+        """The ankle sensors and each foot's (mass, world CoM), from one batched query each."""
         p, c = self.p, self.client
-        out = {}
-        for side, link in self.feet.items():
-            reaction = np.asarray(p.getJointState(self.body, link, physicsClientId=c)[2])
-            state = p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=c)
+        links = list(self.feet.values())
+        joints = p.getJointStates(self.body, links, physicsClientId=c)
+        states = p.getLinkStates(self.body, links, computeForwardKinematics=True, physicsClientId=c)
+        sensors, inertia = {}, {}
+        for side, joint, state in zip(self.feet, joints, states):
+            reaction = joint[2]
             # pybullet reports the wrench of the parent on the child (the foot) about the
             # child's centre of mass, in its principal-axes (inertial) frame. The sensor
             # reads the opposite, the foot's action on the leg, about the joint.
             R_com = quaternion_matrix(state[1])
+            com, origin = np.asarray(state[0]), np.asarray(state[4])
             force = -R_com @ reaction[:3]
-            torque = -R_com @ reaction[3:] + cross(np.asarray(state[0]) - np.asarray(state[4]), force)
+            torque = -R_com @ reaction[3:] + cross(com - origin, force)
             if self.ft_noise[0] > 0:
                 force = force + self.rng.normal(0.0, self.ft_noise[0], 3)
             if self.ft_noise[1] > 0:
                 torque = torque + self.rng.normal(0.0, self.ft_noise[1], 3)
-            out[side] = SensorWrench(np.asarray(state[4]), force, torque)
-        return out
+            sensors[side] = SensorWrench(origin, force, torque)
+            inertia[side] = (self._foot_mass[side], com)
+        return sensors, inertia
 
     def foot_inertia(self, side: str) -> tuple[float, np.ndarray]:
         """Mass [kg] and world CoM [m] of the body under an ankle sensor (the foot)."""
@@ -244,8 +252,7 @@ class PybulletSim:
         """CoP and total normal force from the ankle F/T sensors (foot weight removed)."""
         from ..cop import cop_from_sensors
 
-        sensors = self.ft_sensors()
-        return cop_from_sensors(sensors, {side: self.foot_inertia(side) for side in sensors})
+        return cop_from_sensors(*self._read_feet())
 
     def reference_cop(self) -> np.ndarray:
         """CoP from pybullet's own contact points (NaN when nothing touches)."""
