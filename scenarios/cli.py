@@ -101,6 +101,8 @@ def _run(args) -> int:
     recovery = f"{m['recovery_time_s']:.2f}" if m["recovery_time_s"] is not None else "n/a"
     print(f"  CoP peak {m['cop_peak_m']:.3f} m, CoM peak {m['com_peak_m']:.3f} m, recovery {recovery} s, steady-state CoM error "
           f"{m['steady_state_com_error_m'] * 1e3:.2f} mm, real-time factor {m['real_time_factor']:.2f}")
+    times = ", ".join(f"{k.replace('_', ' ')} {v:.0f}" for k, v in m["step_time_us"].items())
+    print(f"  per control step (median, us): {times}")
     print(f"  metrics, log and plots in {out_dir}/")
     return 1 if m["fell"] else 0
 

@@ -17,6 +17,9 @@
   2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
 * ``qp_fallbacks`` / ``qp_partial_steps``: control steps that held the previous
   solution (the QP failed) / that kept only the levels above a failed one.
+* ``step_time_us``: median wall time per control step of reading the state and
+  sensors, of the controller (of which ``solve``, the QP or projection) and of
+  the simulator's step.
 * ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
   contact points| (a check of the estimator), during the run.
 
@@ -55,6 +58,14 @@ def chattering_index(tau: np.ndarray) -> float:
     second = tau[2:] - 2 * tau[1:-1] + tau[:-2]
     scale = np.sqrt(np.mean(tau**2))
     return float(np.sqrt(np.mean(second**2)) / scale) if scale > 0 else 0.0
+
+
+def _step_times(times: np.ndarray) -> dict:
+    """Median wall time per control step [µs] of each part of the loop."""
+    if not times.size:
+        return {}
+    medians = np.median(times.reshape(-1, 4), axis=0)
+    return {name: round(float(value), 1) for name, value in zip(("read_sensors", "controller", "solve", "sim_step"), medians)}
 
 
 def _edge_time(log: dict) -> float:
@@ -103,4 +114,5 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "sim_seconds": sim_seconds,
         "wall_seconds": float(wall),
         "real_time_factor": float(sim_seconds / wall) if wall > 0 else None,
+        "step_time_us": _step_times(log["time_us"]),
     }

@@ -161,7 +161,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     steps = int(round(scenario.duration / dt))
     ankle_x = _ankle_x(robot, controller.state, q0)
     names = ("t", "com", "cop", "cop_contacts", "tau", "q", "h_y_des", "l_x_des", "surface", "fz", "push",
-             "violation", "qp_ok", "qp_partial")
+             "violation", "qp_ok", "qp_partial", "time_us")
     log = {k: [] for k in names}
     fell, reason = False, None
     wall = time.perf_counter()
@@ -173,18 +173,22 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
             sim.step(tau, scenario.pushes)
             continue
         t = k * dt
+        t0 = time.perf_counter()
         q, v = sim.state()
         try:
             cop, fz = sim.measure()
         except StateError:  # feet off the ground
             fell, reason = True, "no normal force on the feet"
             break
+        t1 = time.perf_counter()
         try:
             tau, info = controller.compute(q, v, cop, fz)
         except WbcError as exc:
             fell, reason = True, f"controller failed: {exc}"
             break
+        t2 = time.perf_counter()
         sim.step(tau, scenario.pushes)
+        t3 = time.perf_counter()
         state = controller.state
         log["t"].append(t)
         log["com"].append(state.com.copy())
@@ -201,6 +205,8 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["violation"].append(max([0.0] + [a for _, a in solution.violations(1e-6)]) if solution else 0.0)
         log["qp_ok"].append(float(solution.ok) if solution else 1.0)
         log["qp_partial"].append(float(solution is not None and solution.unsolved_priority is not None))
+        log["time_us"].append((1e6 * (t1 - t0), 1e6 * (t2 - t1), 1e6 * solution.solve_time if solution else 0.0,
+                               1e6 * (t3 - t2)))
         if viewer is not None and viewer.due(t):
             viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info))
         if (k // hold) % check_every == 0:

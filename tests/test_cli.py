@@ -27,6 +27,9 @@ def test_run_writes_metrics_log_and_plots(tmp_path, capsys):
         assert key in metrics
     assert metrics["fell"] is False and metrics["sim_seconds"] == pytest.approx(3.0, abs=2e-3)
     assert set(metrics["peak_torque_nm"]) >= {"l_knee", "r_ankle_pitch"}
+    times = metrics["step_time_us"]
+    assert set(times) == {"read_sensors", "controller", "solve", "sim_step"}
+    assert 0 < times["solve"] < times["controller"] and times["sim_step"] > 0
     log = np.load(folder / "log.npz")
     assert log["tau"].shape == (3000, 12) and log["cop"].shape == (3000, 3)
     for plot in ("torques.png", "joint_angles.png", "cop.png", "com.png"):
