@@ -295,11 +295,11 @@ def test_static_torque_descent_is_a_newton_step_back_to_upright(name, rng):
     q0 = robot.nominal_configuration()
     N = linearize_standing(robot, q0).N
     controller.state.update(q0, np.zeros(robot.nv))
-    at_home = controller.static_torque_velocity()
+    at_home = controller.recovery.velocity(controller.state)
     q = pin.integrate(robot.model, q0, N @ rng.normal(0.0, 1e-3, N.shape[1]))
     controller.state.update(q, np.zeros(robot.nv))
     displacement = pin.difference(robot.model, q0, q)
-    step = controller.static_torque_velocity() - at_home
+    step = controller.recovery.velocity(controller.state) - at_home
     assert np.allclose(step, -displacement, atol=0.05 * np.abs(displacement).max())
 
 

@@ -51,8 +51,9 @@ from wbc import ModelState, Stack
 from wbc.errors import ParameterError
 from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower, SlidingMode, VariablePower
 from wbc.filters import LowPass
-from wbc.linearization import free_motion_derivative, linearize_standing
 from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
+
+from .static_torque import StaticTorqueDescent
 
 APPROACHES = (1, 2)
 REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
@@ -83,7 +84,7 @@ class StandingGains:
     ``"home"`` (Eq. 50–54, back to the home posture) or ``"static_torque"``
     (Abdallah and Goswami's recovery phase, gain k_static, with the reflex
     switched on above reflex_on and off below reflex_off [m/s] of |ċ_x|; see
-    :meth:`StandingPushRecovery.static_torque_velocity`); and
+    :mod:`.static_torque`); and
     reaching_q [1/s], the linear term of the reaching law (see
     :meth:`StandingPushRecovery.angular_target` and
     :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone).
@@ -220,11 +221,11 @@ class StandingPushRecovery:
         self.law = g.linear_law()
         self.linear = stack.add(LinearMomentumTask(self.law, np.zeros(3), axes="x", name="L_x"), priority=1)
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
-        self.static_map = None
+        self.recovery = None
         if g.posture == "static_torque":
             q_home = robot.nominal_configuration()
             q_home[robot.nq - robot.na :] = self.home
-            self.static_map = self._static_newton_map(q_home)
+            self.recovery = StaticTorqueDescent(robot, q_home)
             posture_law = PD(0.0, g.k_static)
         else:
             posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)
@@ -303,36 +304,6 @@ class StandingPushRecovery:
             qdd[:6] = -np.linalg.lstsq(J[:, :6], J[:, 6:] @ qdd[6:] + drift, rcond=None)[0]
         return float(s.Ag[4] @ qdd + s.Ag_drift[4])
 
-    def static_torque_velocity(self) -> np.ndarray:
-        """v_ref = −N J⁻¹ g(q): the Newton step towards zero static torques along the free motion.
-
-        Abdallah and Goswami's recovery phase (thesis Sec. 5.3): q̈ = −k(q̇ + J⁻¹G) with
-        Ġ = J q̇ drives the static joint torques G to zero (a statically stable posture).
-        With both feet down the motion is the free motion of :mod:`wbc.linearization`: G
-        becomes its generalized gravity g = Nᵀ G(q), N the home basis projected on the
-        motions that keep the soles still at q, and J = ∂g/∂z is taken at the home
-        posture (central differences; the thesis evaluates J at q).
-        """
-        N, g = self._static_gravity(self.state)
-        return -N @ np.linalg.solve(self.static_map[1], g)
-
-    def _static_gravity(self, state: ModelState) -> tuple[np.ndarray, np.ndarray]:
-        """(N, Nᵀ G(q)) at the state's configuration."""
-        N = self.static_map[0]
-        if self.robot.floating_base:
-            J = np.vstack([state.frame(foot.sole_frame).jacobian for foot in self.robot.feet.values()])
-            N = N - np.linalg.pinv(J) @ (J @ N)
-        return N, N.T @ state.gravity
-
-    def _static_newton_map(self, q_home: np.ndarray, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-        """(N at home, J = ∂(Nᵀ G)/∂z at home) for :meth:`static_torque_velocity`."""
-        N0 = linearize_standing(self.robot, q_home).N
-        self.static_map = (N0, None)
-        scratch, zero = ModelState(self.robot), np.zeros(self.robot.nv)
-        J = free_motion_derivative(self.robot.model, q_home, N0,
-                                   lambda q: self._static_gravity(scratch.update(q, zero))[1], eps)
-        return N0, J
-
     def _switch_phase(self) -> None:
         """Abdallah–Goswami: the momentum reflex runs while |ċ_x| is above ``reflex_on`` and
         until it drops below ``reflex_off``; the recovery (posture level) runs throughout."""
@@ -351,10 +322,10 @@ class StandingPushRecovery:
         s = self.state.update(q, v)
         if not self._reference_set:
             self.set_com_reference(s.com.copy())
-        if self.static_map is not None:
+        if self.recovery is not None:
             self._switch_phase()
             p = self.posture
-            p.set_reference(s.q[p.q_idx], self.static_torque_velocity()[p.v_idx])
+            p.set_reference(s.q[p.q_idx], self.recovery.velocity(s)[p.v_idx])
         fz_filtered = self.fz_filter(fz)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
         com_acc = float(self.linear.com_acceleration(s)[0])
