@@ -129,9 +129,29 @@ def sagittal_model(links: tuple[SagittalLink, ...] = THESIS_LINKS) -> pin.Model:
     return model
 
 
+def sagittal_visuals(model: pin.Model, links: tuple[SagittalLink, ...]) -> pin.GeometryModel:
+    """Primitive shapes to look at: the sole as a thin box, each link as a capsule along
+    its length (the model has no URDF to take meshes from)."""
+    import coal
+
+    visuals = pin.GeometryModel()
+    sole = pin.GeometryObject("sole_0", 0, pin.SE3(np.eye(3), np.array([(SOLE.front - SOLE.back) / 2, 0.0, 0.01])),
+                              coal.Box(SOLE.front + SOLE.back, 2 * SOLE.half_width, 0.02))
+    visuals.addGeometryObject(sole)
+    for joint, name, link in zip(JOINTS, LINKS, links):
+        jid = model.getJointId(joint)
+        placement = pin.SE3(np.eye(3), np.array([0.0, 0.0, link.length / 2]))
+        visuals.addGeometryObject(pin.GeometryObject(f"{name}_0", jid, placement, coal.Capsule(0.03, link.length)))
+    for obj in visuals.geometryObjects:
+        obj.meshColor = np.array([0.6, 0.6, 0.65, 1.0])
+    return visuals
+
+
 def sagittal_robot(links: tuple[SagittalLink, ...] = THESIS_LINKS) -> Robot:
     """The sagittal model as a :class:`Robot`: fixed base, one foot ``"welded"``
-    (HURON's sole rectangle around the ankle, on the sole frame at the world origin)."""
+    (HURON's sole rectangle around the ankle, on the sole frame at the world origin),
+    primitive visuals for the viewer."""
     description = RobotDescription(name="huron_sagittal", urdf="", feet={WELDED_FOOT: FootDescription("sole", SOLE)},
                                    floating_base=False)
-    return Robot(description, sagittal_model(links))
+    model = sagittal_model(links)
+    return Robot(description, model, visual_model=sagittal_visuals(model, links))

@@ -185,3 +185,23 @@ def test_attach_to_a_running_server_and_leave_it_running():
 def test_a_dead_or_malformed_server_address_is_a_clear_error(url, message):
     with pytest.raises(ViewerError, match=message):
         MeshcatViewer(robots.load("huron"), zmq_url=url)
+
+
+def test_the_planar_model_is_drawn_from_primitive_shapes(tmp_path):
+    """The sagittal model has no URDF: its links are capsules on a sole box, and the
+    viewer records its run like any robot's."""
+    robot = robots.load("huron_sagittal")
+    names = [g.name for g in robot.visual_model.geometryObjects]
+    assert names == ["sole_0", "crus_0", "thigh_0", "hip_0"]
+    viewer = MeshcatViewer(robot, fps=30.0, record=True)
+    try:
+        run(Scenario("planar-view", robot="huron_sagittal", controller="lqr", duration=0.2), viewer=viewer)
+        html = open(viewer.save_html(str(tmp_path / "planar.html"))).read()
+    finally:
+        viewer.close()
+    assert viewer.frames == pytest.approx(0.2 * 30, abs=1)
+    probe = tmp_path / "probe.html"
+    probe.write_text(html.replace("</body>", PROBE + "</body>"))
+    dom = _browser("--virtual-time-budget=5000", "--dump-dom", f"file://{probe}").stdout
+    tree = dom.split('id="scene-tree">')[1].split("</pre>")[0].split("\n")
+    assert {f"/meshcat/huron_sagittal/visuals/{n}" for n in names} <= set(tree)
