@@ -53,6 +53,10 @@ class Scenario:
     def __post_init__(self) -> None:
         if self.controller not in CONTROLLERS:
             raise ParameterError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
+        if not (np.isfinite(self.control_period) and self.control_period > 0):
+            raise ParameterError(f"control period must be positive, got {self.control_period}")
+        if not (np.isfinite(self.duration) and self.duration > 0):
+            raise ParameterError(f"duration must be positive, got {self.duration}")
 
     def control_steps(self, dt: float) -> int:
         """Simulation steps per control period."""
@@ -99,6 +103,9 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
     robot = robots.load(scenario.robot)
     dt = 1e-3
     if not robot.floating_base:
+        if any(scenario.ft_noise):
+            raise ParameterError(f"{robot.name} has no force/torque sensors to add noise to (its CoP is the "
+                                 "simulated ground reaction)")
         return _simulate(scenario, robot, PlanarSim(robot, dt), dt, viewer)
     sim = PybulletSim(robot, dt=dt, mu=scenario.mu, ft_noise=scenario.ft_noise)
     try:
