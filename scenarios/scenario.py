@@ -157,6 +157,7 @@ def make_controller(scenario: Scenario, robot, dt: float):
 
 
 def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
+    sim.check_pushes(scenario.pushes)
     q0 = robot.nominal_configuration()
     sim.reset(q0)
     if robot.floating_base:  # one unpowered millisecond: contact forces and sensor readings exist

@@ -328,3 +328,24 @@ def test_abdallah_goswami_switches_its_reflex_by_the_com_speed():
     assert "L_x" not in names()
     with pytest.raises(ParameterError, match="reflex_off"):
         StandingGains(reflex_on=0.01, reflex_off=0.05)
+
+
+def test_pushes_on_named_bodies(huron_sim):
+    """A push names the body it acts on; an unknown one is an error naming the links."""
+    from robots.sagittal import ANKLE_HEIGHT, THESIS_LINKS
+    from wbc.sim import PlanarSim
+
+    planar = PlanarSim(robots.load("huron_sagittal"))
+    planar.reset(np.zeros(3))
+    knee = planar.push_point(Push((10.0, 0.0, 0.0), 0.0, 0.1, body="thigh"))
+    assert np.allclose(knee, [0.0, 0.0, ANKLE_HEIGHT + THESIS_LINKS[0].length])
+    hip = planar.push_point(Push((10.0, 0.0, 0.0), 0.0, 0.1))
+    assert np.isclose(hip[2], ANKLE_HEIGHT + THESIS_LINKS[0].length + THESIS_LINKS[1].length + 0.1)
+    with pytest.raises(ParameterError, match="no such link; links: crus, thigh, hip"):
+        planar.check_pushes((Push((10.0, 0.0, 0.0), 0.0, 0.1, body="shin"),))
+    robot, sim = huron_sim
+    with pytest.raises(ParameterError, match="'l_knee_link': huron has no such link"):
+        sim.check_pushes((Push((10.0, 0.0, 0.0), 0.0, 0.1, body="l_knee_link"),))
+    sim.reset(robot.nominal_configuration())
+    on_pelvis = sim.push_point(Push((10.0, 0.0, 0.0), 0.0, 0.1, body="pelvis", point=(0.0, 0.0, 0.05)))
+    assert np.allclose(on_pelvis, robot.nominal_configuration()[:3] + [0.0, 0.0, 0.05])

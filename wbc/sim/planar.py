@@ -67,11 +67,28 @@ class PlanarSim:
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         return self.q.copy(), self.v.copy()
 
+    def _push_joint(self, push: Push) -> int:
+        """The joint that carries the pushed link (the hip link by default)."""
+        if push.body is None:
+            return self.hip_joint
+        if not self.model.existFrame(push.body):
+            raise ParameterError(f"push on {push.body!r}: {self.robot.name} has no such link; links: crus, thigh, hip")
+        return self.model.frames[self.model.getFrameId(push.body)].parentJoint
+
+    def check_pushes(self, pushes) -> None:
+        """Raise :class:`ParameterError` for a push on a body the model does not have."""
+        for push in pushes:
+            self._push_joint(push)
+
     def push_point(self, push: Push) -> np.ndarray:
-        """World point of a push: on the hip link, ``height`` above the hip joint by default."""
+        """World point of a push: ``point`` in the pushed link's frame; by default on the hip
+        link, ``height`` above the hip joint."""
         pin.forwardKinematics(self.model, self.data, self.q)
-        placement = self.data.oMi[self.hip_joint]
-        local = np.asarray(push.point, float) if push.point is not None else np.array([0.0, 0.0, push.height])
+        placement = self.data.oMi[self._push_joint(push)]
+        if push.point is not None:
+            local = np.asarray(push.point, float)
+        else:
+            local = np.array([0.0, 0.0, push.height if push.body is None else 0.0])
         return placement.act(local)
 
     def _external_forces(self, pushes) -> list:
@@ -82,7 +99,8 @@ class PlanarSim:
             force = np.asarray(push.force, float)
             point = self.push_point(push)
             world = pin.Force(force, cross(point, force))  # about the world origin
-            fext[self.hip_joint] += self.data.oMi[self.hip_joint].actInv(world)
+            joint = self._push_joint(push)
+            fext[joint] += self.data.oMi[joint].actInv(world)
         return fext
 
     def step(self, tau: np.ndarray, pushes: tuple[Push, ...] = ()) -> None:

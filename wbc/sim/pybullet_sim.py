@@ -194,10 +194,19 @@ class PybulletSim:
         p.stepSimulation(physicsClientId=c)
         self.time += self.dt
 
+    def check_pushes(self, pushes) -> None:
+        """Raise :class:`ParameterError` for a push on a body the robot does not have."""
+        for push in pushes:
+            if push.body is not None and push.body not in self.link_index:
+                raise ParameterError(f"push on {push.body!r}: {self.robot.name} has no such link; "
+                                     f"links: {sorted(self.link_index)}")
+
     def push_point(self, push: Push) -> np.ndarray:
         """World position where a push acts now."""
         p, c = self.p, self.client
-        if push.body is None:
+        if push.body is None or self.link_index[push.body] == -1:  # the base
+            if push.body is not None:
+                push = Push(push.force, push.start, push.duration, point=push.point or (0.0, 0.0, 0.0))
             q, _ = self.state()
             R = quaternion_matrix(q[3:7])
             local = np.asarray(push.point, float) if push.point is not None else np.array([0, 0, self.hip_height + push.height])
