@@ -31,7 +31,7 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
     Scenario("thesis-45N-crl", approach=1, pushes=(_push(45),), duration=4.0, gains=StandingGains.constant_rate(),
              description="45 N x 0.1 s, approach 1, constant rate reaching law (thesis Sec. 5.3.1, Fig. 39)"),
     Scenario("thesis-45N-ag", approach=1, pushes=(_push(45),), duration=8.0, gains=StandingGains.abdallah_goswami(),
-             description="45 N x 0.1 s, Abdallah-Goswami: reflex momentum rates, then the static-torque recovery (thesis Sec. 5.3.1)"),
+             description="45 N x 0.1 s, Abdallah-Goswami: reflex, then the static-torque recovery (thesis Sec. 5.3.1)"),
     Scenario("thesis-75N-ag", approach=1, pushes=(_push(75),), duration=8.0, gains=StandingGains.abdallah_goswami(),
              description="75 N x 0.1 s, Abdallah-Goswami: reflex, then the static-torque recovery (thesis Sec. 5.3.2)"),
     Scenario("thesis-75N", approach=2, pushes=(_push(75),), duration=4.0,
