@@ -32,7 +32,8 @@ class Scenario:
     """Everything a run needs. ``robot`` is a name known to :func:`robots.load`;
     ``controller`` one of :data:`CONTROLLERS`: the thesis's momentum controller
     (``approach``, ``solver`` and ``gains`` apply to it) or a Sec. 5.3 comparison,
-    the joint-space LQR or Stephens's integral CoP control (``lqr_gains``).
+    the joint-space LQR or Stephens's integral CoP control (``lqr_gains``; None
+    gives :class:`LqrGains` for the LQR and :meth:`LqrGains.stephens` for Stephens).
     ``control_period`` [s] is a multiple of the 1 ms simulation step: the controller
     runs (and the log samples) once per period, its torques held in between."""
 
@@ -47,7 +48,7 @@ class Scenario:
     gains: StandingGains = field(default_factory=StandingGains)
     mu: float = 0.9
     control_period: float = 1e-3
-    lqr_gains: LqrGains = field(default_factory=LqrGains)
+    lqr_gains: LqrGains | None = None
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -153,7 +154,9 @@ def make_controller(scenario: Scenario, robot, dt: float):
     if scenario.controller == "momentum":
         return StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
                                     home=home, dt=dt)
-    return JointSpaceLQR(robot, home, scenario.lqr_gains, cop_control=scenario.controller == "stephens", dt=dt)
+    stephens = scenario.controller == "stephens"
+    gains = scenario.lqr_gains or (LqrGains.stephens() if stephens else LqrGains())
+    return JointSpaceLQR(robot, home, gains, cop_control=stephens, dt=dt)
 
 
 def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:

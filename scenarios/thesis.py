@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from wbc.sim import Push
 
-from .controllers import LqrGains, StandingGains
+from .controllers import StandingGains
 from .scenario import Scenario
 
 
@@ -42,9 +42,9 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
              description="45 N x 0.1 s, joint-space LQR, no CoP control (thesis Sec. 5.3.1)"),
     Scenario("thesis-75N-lqr", controller="lqr", pushes=(_push(75),), duration=4.0,
              description="75 N x 0.1 s, joint-space LQR (the thesis's fails)"),
-    Scenario("thesis-45N-stephens", controller="stephens", lqr_gains=LqrGains.stephens(), pushes=(_push(45),),
+    Scenario("thesis-45N-stephens", controller="stephens", pushes=(_push(45),),
              duration=4.0, description="45 N x 0.1 s, Stephens's integral CoP control (thesis Sec. 5.3.1)"),
-    Scenario("thesis-75N-stephens", controller="stephens", lqr_gains=LqrGains.stephens(), pushes=(_push(75),),
+    Scenario("thesis-75N-stephens", controller="stephens", pushes=(_push(75),),
              duration=4.0, description="75 N x 0.1 s, Stephens's integral CoP control (the thesis's fails)"),
     Scenario("quiet-standing", approach=2, pushes=(), duration=3.0,
              description="no push: the controller must hold the robot still"),

@@ -7,7 +7,6 @@ import pytest
 
 import robots
 from scenarios import Push, Scenario, run
-from scenarios.controllers import LqrGains
 from scenarios.controllers.lqr import ankle_pitch_joints
 from wbc.errors import DimensionError, ParameterError
 from wbc.linearization import linearize_standing, lqr_gain
@@ -108,19 +107,17 @@ def _push(force):
 @pytest.mark.parametrize("controller", ["lqr", "stephens"])
 def test_comparison_controllers_on_the_planar_model(controller):
     """The thesis's pattern (Sec. 5.3) on its own 3-link model: both recover 45 N, fall at 75 N."""
-    gains = LqrGains.stephens() if controller == "stephens" else LqrGains()
-    survived = run(Scenario("c45", robot="huron_sagittal", controller=controller, lqr_gains=gains, pushes=_push(45),
+    survived = run(Scenario("c45", robot="huron_sagittal", controller=controller, pushes=_push(45),
                             duration=1.5)).metrics
     assert not survived["fell"] and survived["cop_peak_m"] < 0.172
-    fell = run(Scenario("c75", robot="huron_sagittal", controller=controller, lqr_gains=gains, pushes=_push(75),
+    fell = run(Scenario("c75", robot="huron_sagittal", controller=controller, pushes=_push(75),
                         duration=1.5)).metrics
     assert fell["fell"] and "left the sole" in fell["fall_reason"]
 
 
 @pytest.mark.parametrize("controller", ["lqr", "stephens"])
 def test_comparison_controllers_hold_huron_against_45N(controller):
-    gains = LqrGains.stephens() if controller == "stephens" else LqrGains()
-    m = run(Scenario("c45", controller=controller, lqr_gains=gains, pushes=_push(45), duration=1.5)).metrics
+    m = run(Scenario("c45", controller=controller, pushes=_push(45), duration=1.5)).metrics
     assert not m["fell"]
     assert m["cop_peak_m"] < 0.172
     assert m["steady_state_com_error_m"] < 5e-3
@@ -132,3 +129,11 @@ def test_the_lqr_survives_150N_by_rocking_on_the_toes():
     m = run(Scenario("c150", controller="lqr", pushes=_push(150), duration=1.5)).metrics
     assert not m["fell"]
     assert m["cop_at_edge_s"] > 0.2
+
+
+def test_stephens_defaults_to_his_locked_knees():
+    from scenarios.scenario import make_controller
+
+    locked = make_controller(Scenario("s", controller="stephens"), robots.load("huron"), 1e-3).gains
+    assert locked.locked == ("knee",) and make_controller(Scenario("l", controller="lqr"), robots.load("huron"),
+                                                          1e-3).gains.locked == ()
