@@ -156,11 +156,22 @@ class Robot:
             if jid >= self.model.njoints:
                 raise RobotDescriptionError(f"nominal posture names unknown joint {joint!r}")
             q[self.model.joints[jid].idx_q] = angle
+        q = self.standing_configuration(q[self.nq - self.na :])
+        if self.floating_base and self.description.base_height is not None:
+            q[2] = self.description.base_height
+        return q
+
+    def standing_configuration(self, joints: np.ndarray) -> np.ndarray:
+        """q with these actuated-joint angles, the base upright and placed so that the soles touch z = 0."""
+        joints = np.asarray(joints, float)
+        if joints.shape != (self.na,):
+            raise RobotDescriptionError(f"{self.name} has {self.na} actuated joints, got {joints.shape}")
+        q = pin.neutral(self.model)
+        q[self.nq - self.na :] = joints
         if self.floating_base:
             data = self.model.createData()
             pin.framesForwardKinematics(self.model, data, q)
-            sole_z = min(data.oMf[self.frame_id(f.sole_frame)].translation[2] for f in self.feet.values())
-            q[2] = -sole_z if self.description.base_height is None else self.description.base_height
+            q[2] = -min(data.oMf[self.frame_id(f.sole_frame)].translation[2] for f in self.feet.values())
         return q
 
     def _add_corner_frames(self, foot: FootDescription) -> None:

@@ -165,3 +165,12 @@ def test_any_urdf_biped_without_editing_the_library(tmp_path):
     assert len(robot.corner_frames("left")) == 4
     assert robot.model.existFrame("left_foot_sole_corner_0")
     assert robot.nominal_configuration()[robot.model.joints[robot.model.getJointId("l_knee")].idx_q] == 0.3
+
+
+def test_standing_configuration_puts_the_soles_on_the_ground(huron_bent):
+    q = huron_bent.nominal_configuration()
+    assert np.allclose(huron_bent.standing_configuration(q[7:]), q)
+    straight = huron_bent.standing_configuration(np.zeros(huron_bent.na))
+    assert np.isclose(huron_bent.sole_corners(straight)[:, 2].min(), 0.0, atol=1e-12)
+    with pytest.raises(robots.RobotDescriptionError, match="12 actuated joints"):
+        huron_bent.standing_configuration(np.zeros(3))

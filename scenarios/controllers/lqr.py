@@ -5,7 +5,8 @@ Both act on the linear model of :func:`wbc.linearization.linearize_standing`
 (the robot about its home posture, soles held still). The thesis prints
 hand-tuned gain matrices for its 3-link model; here the gains are computed by
 Riccati for the robot at hand from joint-space weights (Bryson's rule by
-default: 0.05 rad, 0.5 rad/s and 20 N m as the acceptable deviations).
+default: 0.05 rad, 0.5 rad/s and 10 N m as the acceptable deviations; 20 N m
+made Talos oscillate on its soles in pybullet).
 
 Joint-space LQR (thesis Sec. 5.3, item 4): τ = τ_eq − B_r⁺ K x, x the free
 motion's coordinates and velocities. Nothing bounds the CoP: the point of the
@@ -90,8 +91,7 @@ class JointSpaceLQR:
         self.robot, self.dt, self.cop_control = robot, dt, cop_control
         self.gains = g = gains or LqrGains()
         self.state = ModelState(robot)
-        q0 = robot.nominal_configuration()
-        q0[robot.nq - robot.na :] = home
+        q0 = robot.standing_configuration(home)
         self.model = linearize_standing(robot, q0)
         weight = np.array([g.lock_factor if any(s in name for s in g.locked) else 1.0 for name in robot.joint_names])
         self.K = lqr_gain(self.model, g.joint_weight * weight, g.velocity_weight * weight, g.torque_weight, dt)

@@ -223,9 +223,7 @@ class StandingPushRecovery:
         self.angular = stack.add(AngularMomentumTask(axes="y", name="H_y"), priority=1)
         self.recovery = None
         if g.posture == "static_torque":
-            q_home = robot.nominal_configuration()
-            q_home[robot.nq - robot.na :] = self.home
-            self.recovery = StaticTorqueDescent(robot, q_home)
+            self.recovery = StaticTorqueDescent(robot, robot.standing_configuration(self.home))
             posture_law = PD(0.0, g.k_static)
         else:
             posture_law = SlidingMode(ConstantPower(g.k_q, g.eps), g.lam_q)

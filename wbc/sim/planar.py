@@ -84,12 +84,7 @@ class PlanarSim:
         """World point of a push: ``point`` in the pushed link's frame; by default on the hip
         link, ``height`` above the hip joint."""
         pin.forwardKinematics(self.model, self.data, self.q)
-        placement = self.data.oMi[self._push_joint(push)]
-        if push.point is not None:
-            local = np.asarray(push.point, float)
-        else:
-            local = np.array([0.0, 0.0, push.height if push.body is None else 0.0])
-        return placement.act(local)
+        return self.data.oMi[self._push_joint(push)].act(push.local_point(0.0))  # the hip link starts at the hip joint
 
     def _external_forces(self, pushes) -> list:
         fext = self._no_force()

@@ -51,6 +51,13 @@ class Push:
     def active(self, t: float) -> bool:
         return self.start <= t < self.start + self.duration
 
+    def local_point(self, hip_height: float) -> np.ndarray:
+        """Application point in the pushed body's frame: ``point``, or by default the base's
+        midline ``height`` above a hip axis at ``hip_height`` (a named body: its origin)."""
+        if self.point is not None:
+            return np.asarray(self.point, float)
+        return np.array([0.0, 0.0, hip_height + self.height if self.body is None else 0.0])
+
 
 @dataclass
 class SensorWrench:
@@ -204,16 +211,12 @@ class PybulletSim:
     def push_point(self, push: Push) -> np.ndarray:
         """World position where a push acts now."""
         p, c = self.p, self.client
+        local = push.local_point(self.hip_height)
         if push.body is None or self.link_index[push.body] == -1:  # the base
-            if push.body is not None:
-                push = Push(push.force, push.start, push.duration, point=push.point or (0.0, 0.0, 0.0))
             q, _ = self.state()
-            R = quaternion_matrix(q[3:7])
-            local = np.asarray(push.point, float) if push.point is not None else np.array([0, 0, self.hip_height + push.height])
-            return q[:3] + R @ local
+            return q[:3] + quaternion_matrix(q[3:7]) @ local
         state = p.getLinkState(self.body, self.link_index[push.body], computeForwardKinematics=True, physicsClientId=c)
-        R = quaternion_matrix(state[5])
-        return np.asarray(state[4]) + R @ np.asarray(push.point or (0.0, 0.0, 0.0), float)
+        return np.asarray(state[4]) + quaternion_matrix(state[5]) @ local
 
     def ft_sensors(self) -> dict[str, SensorWrench]:
         """Each foot's ankle sensor: position and wrench (world axes), with noise if set.
