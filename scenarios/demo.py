@@ -32,9 +32,9 @@ def run_standing_demo(robot_name: str = "huron", duration: float = 2.0, solver: 
         state.update(q, v)
         solution = qp.solve(setup.stack.build(state))
         solve_times.append(solution.solve_time)
-        worst_violation = max([worst_violation] + [a for _, a in solution.violations(1e-9)])
+        worst_violation = max(worst_violation, solution.problem.max_violation(solution.x))
         errors.append(np.linalg.norm(state.com - setup.com.position))
-        normal.append(sum(solution.force(c)[:, 2].sum() for c in setup.stack.contacts))
+        normal.append(sum(solution.normal_force(c) for c in setup.stack.contacts))
         v = v + solution.qdd * dt
         q = pin.integrate(robot.model, q, v * dt)
     return {

@@ -120,9 +120,8 @@ def _frame(controller, sim, scenario: Scenario, q, cop, t, info) -> Frame:
     state = controller.state
     forces = []
     if info.solution is not None:
-        for name, contact in controller.stack.contacts.items():
-            for fid, force in zip(contact.point_frames, info.solution.force(name)):
-                forces.append((state.frame(fid).position.copy(), force.copy()))
+        for name in info.solution.problem.contacts:
+            forces.extend(zip(*info.solution.point_forces(name)))
     reference = state.com.copy()
     reference[0] = controller.com_reference[0]
     active = [p for p in scenario.pushes if p.active(t)]

@@ -14,10 +14,11 @@ from .momentum import AngularMomentumTask, CentroidalMomentumTask, ComTask, Line
 from .posture import JointTrackingTask, PostureTask
 from .regularization import ForceRegularizationTask, TorqueRegularizationTask
 from .support import WeldedFootLimits
+from .wrench_cone import WrenchCone
 
 __all__ = [
     "AsConstraint", "DynamicsConstraint", "PlanarContact", "PointContact", "RigidContact", "FrameTask", "FramePositionTask",
     "FrameOrientationTask", "FrictionPyramid", "JointPositionLimits", "JointVelocityLimits", "TorqueLimits",
     "AngularMomentumTask", "CentroidalMomentumTask", "ComTask", "LinearMomentumTask", "JointTrackingTask",
-    "PostureTask", "ForceRegularizationTask", "TorqueRegularizationTask", "WeldedFootLimits",
+    "PostureTask", "ForceRegularizationTask", "TorqueRegularizationTask", "WeldedFootLimits", "WrenchCone",
 ]

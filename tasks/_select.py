@@ -24,6 +24,13 @@ def component_rows(components: Sequence[str], allowed: Sequence[str], what: str)
     return np.array([allowed.index(c) for c in allowed if c in components])
 
 
+def as_index(rows: np.ndarray) -> slice | np.ndarray:
+    """A slice when the indices are contiguous and increasing (a view, no copy), else the indices."""
+    if rows.size and np.array_equal(rows, np.arange(rows[0], rows[0] + rows.size)):
+        return slice(int(rows[0]), int(rows[0]) + rows.size)
+    return rows
+
+
 def joint_selection(robot: Robot, joints: Sequence[str] | None, what: str) -> tuple[list[str], np.ndarray, np.ndarray]:
     """Names, q indices and v indices of 1-DoF actuated joints (all when ``joints`` is None)."""
     names = list(robot.joint_names if joints is None else joints)

@@ -1,8 +1,12 @@
-"""Contacts: point and planar (four sole corners), each with its own constraints.
+"""Contacts: a flat sole (one 6-D wrench) and a point (one 3-D force), each with its own constraints.
 
-A contact owns the block ``f:<name>`` of its points' world-frame forces. Added
-to a :class:`~wbc.formulation.Stack`, it brings a rigid-contact constraint
-(J_c q̈ + J̇_c q̇ = 0, thesis Eq. 65) and a friction pyramid per point.
+Both express their force block in the contact frame (Pinocchio's ``LOCAL``,
+z along the normal), where the friction constraints are constant. Added to a
+:class:`~wbc.formulation.Stack`, a contact brings a rigid-contact constraint
+(J_c q̈ + J̇_c q̇ = 0, thesis Eq. 65) and its force constraints: the contact
+wrench cone of the sole rectangle (:mod:`.wrench_cone`) or the friction
+pyramid of the point (:mod:`.friction`), each with lower and upper bounds on
+the normal force.
 """
 
 from __future__ import annotations
@@ -11,78 +15,121 @@ import numpy as np
 
 from robots import Robot
 from wbc.errors import ParameterError
-from wbc.expression import Affine
+from wbc.expression import RowBlock
 from wbc.state import ModelState
 from wbc.task import Constraint, Contact
 
 from .friction import FrictionPyramid
+from .wrench_cone import WrenchCone, corner_distribution, least_norm_corner_map
 
 LINEAR = ("ax", "ay", "az")
 SPATIAL = ("ax", "ay", "az", "alpha_x", "alpha_y", "alpha_z")
+WRENCH = ("fx", "fy", "fz", "tx", "ty", "tz")
 
 
 class _ContactBase(Contact):
-    def __init__(self, robot: Robot, name: str, frame: str, point_frames: list[str], mu: float, f_min: float,
-                 inner_pyramid: bool) -> None:
-        if not mu > 0:
+    def __init__(self, robot: Robot, name: str, frame: str, mu: float, f_min: float, inner_pyramid: bool) -> None:
+        if not (np.isfinite(mu) and mu > 0):
             raise ParameterError(f"contact {name!r}: friction coefficient must be positive, got {mu}")
-        if f_min < 0:
+        if not (np.isfinite(f_min) and f_min >= 0):
             raise ParameterError(f"contact {name!r}: minimum normal force must be >= 0, got {f_min}")
         self.name = name
         self.frame = frame
         self.frame_id = robot.frame_id(frame)
-        self.point_names = list(point_frames)
-        self.point_frames = [robot.frame_id(f) for f in point_frames]
         self.mu = float(mu)
         self.f_min = float(f_min)
         self.inner_pyramid = inner_pyramid
+        self.mu_facet = self.mu / np.sqrt(2.0) if inner_pyramid else self.mu
+        self.max_normal_force = float("inf")
 
-    def normal_rotation(self, state: ModelState) -> np.ndarray:
-        return state.frame(self.frame_id).rotation
+    def force_jacobian(self, state: ModelState) -> np.ndarray:
+        return state.frame_local(self.frame_id)[0][: self.force_dim]
 
-    def constraints(self) -> list[Constraint]:
-        return [RigidContact(self), FrictionPyramid(self, inner=self.inner_pyramid)]
+    def normal_force(self, value: np.ndarray) -> float:
+        return float(value[2])
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.name!r}, frame={self.frame!r}, points={len(self.point_frames)})"
+        return f"{type(self).__name__}({self.name!r}, frame={self.frame!r})"
 
 
 class PointContact(_ContactBase):
-    """One point on a frame; the frame's z axis is the contact normal."""
+    """One point on a frame, a 3-D force in the frame's axes; the frame's z axis is the normal.
+
+    ``f_min`` bounds its normal force from below. ``inner_pyramid`` (default):
+    the friction pyramid inscribed in the cone, μ' = μ/√2 (see :class:`.FrictionPyramid`).
+    """
+
+    force_dim = 3
+    component_names = ("fx", "fy", "fz")
 
     def __init__(self, robot: Robot, frame: str, name: str | None = None, mu: float = 0.9, f_min: float = 0.0,
                  inner_pyramid: bool = True) -> None:
-        super().__init__(robot, name or frame, frame, [frame], mu, f_min, inner_pyramid)
+        super().__init__(robot, name or frame, frame, mu, f_min, inner_pyramid)
+        self.point_names = [frame]
 
-    def motion_constraint(self, state: ModelState) -> Affine:
+    def constraints(self) -> list[Constraint]:
+        return [RigidContact(self, LINEAR), FrictionPyramid(self)]
+
+    def force_components(self) -> np.ndarray:
+        """The map from the force block to the point force (the identity)."""
+        return np.eye(3)
+
+    def point_forces(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         frame = state.frame(self.frame_id)
-        return Affine({"qdd": frame.jacobian[:3]}, -frame.drift[:3], LINEAR)
+        return frame.position[None].copy(), (frame.rotation @ value)[None]
 
 
 class PlanarContact(_ContactBase):
-    """A flat sole: the sole frame is fixed (6 rows), the force acts at its four corners.
+    """A flat sole: the sole frame is fixed (6 rows) and the ground acts on it by one
+    wrench [f, τ] in the sole frame, about its origin.
 
-    The centre of pressure then lies in the corners' convex hull by
-    construction (each corner force has f_z ≥ f_min ≥ 0).
+    The wrench is limited by the contact wrench cone of the sole rectangle
+    (:class:`.WrenchCone`): exactly the wrenches that four corner forces, each
+    in its friction pyramid with a normal force of at least ``f_min``, can
+    produce. So the centre of pressure stays in the sole, the yaw torque within
+    what friction can give, and the solution is the corner formulation's with 6
+    instead of 12 force variables. :meth:`point_forces` gives corner forces
+    that reproduce the wrench.
     """
+
+    force_dim = 6
 
     def __init__(self, robot: Robot, side: str, name: str | None = None, mu: float = 0.9, f_min: float = 0.0,
                  inner_pyramid: bool = True) -> None:
         foot = robot.foot(side)
-        super().__init__(robot, name or side, foot.sole_frame, robot.corner_frames(side), mu, f_min, inner_pyramid)
+        super().__init__(robot, name or side, foot.sole_frame, mu, f_min, inner_pyramid)
         self.side = side
+        self.sole = foot.sole
+        self.corners = foot.sole.corners()
+        self.point_names = robot.corner_frames(side)
+        self.component_names = tuple(f"p{i}.f{a}" for i in range(4) for a in "xyz")
 
-    def motion_constraint(self, state: ModelState) -> Affine:
+    def constraints(self) -> list[Constraint]:
+        return [RigidContact(self, SPATIAL), WrenchCone(self)]
+
+    def force_components(self) -> np.ndarray:
+        """The least-norm corner forces of a wrench (12 x 6), stacked per corner in the sole frame."""
+        return least_norm_corner_map(self.corners)
+
+    def point_forces(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         frame = state.frame(self.frame_id)
-        return Affine({"qdd": frame.jacobian}, -frame.drift, SPATIAL)
+        R, p = frame.rotation, frame.position
+        local = corner_distribution(self.sole, value)
+        return p + self.corners @ R.T, local @ R.T
 
 
 class RigidContact(Constraint):
-    """The contact body does not accelerate: J_c q̈ + J̇_c q̇ = 0."""
+    """The contact frame does not accelerate: J_c q̈ + J̇_c q̇ = 0 (its own axes; the
+    linear rows only for a point contact)."""
 
-    def __init__(self, contact: Contact) -> None:
+    def __init__(self, contact: Contact, components: tuple[str, ...]) -> None:
         self.contact = contact
         self.name = f"contact:{contact.name}"
+        self.row_names = list(components)
+        self._rows = len(components)
 
-    def compute(self, state: ModelState) -> Affine:
-        return self.contact.motion_constraint(state)
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        J, drift = state.frame_local(self.contact.frame_id)
+        k = self._rows
+        rows.A["qdd"][:] = J[:k]
+        np.negative(drift[:k], out=rows.target)

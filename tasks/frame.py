@@ -12,12 +12,12 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 import pinocchio as pin
 
-from wbc.expression import Affine
+from wbc.expression import RowBlock
 from wbc.feedback import FeedbackLaw
 from wbc.state import ModelState
 from wbc.task import Task
 
-from ._select import MOTION, component_rows, vector
+from ._select import MOTION, as_index, component_rows, vector
 
 if TYPE_CHECKING:  # pragma: no cover
     from wbc.formulation import Stack
@@ -39,6 +39,7 @@ class FrameTask(Task):
         self.law = law
         self.rows = component_rows(components, MOTION, self.name)
         self.row_names = [MOTION[i] for i in self.rows]
+        self._index = as_index(self.rows)
         self.reference = pin.SE3.Identity() if reference is None else reference
         self.velocity = np.zeros(6)
         self.acceleration = np.zeros(6)
@@ -58,11 +59,12 @@ class FrameTask(Task):
         rotation_error = pin.log3(frame.rotation @ self.reference.rotation.T)
         return np.concatenate([frame.position - self.reference.translation, rotation_error])
 
-    def compute(self, state: ModelState) -> Affine:
+    def write(self, state: ModelState, rows: RowBlock) -> None:
         frame = state.frame(self.frame_id)
         desired = self.acceleration + self.law(self.error(state), frame.velocity - self.velocity)
-        rows = self.rows
-        return Affine({"qdd": frame.jacobian[rows]}, desired[rows] - frame.drift[rows], self.row_names)
+        i = self._index
+        rows.A["qdd"][:] = frame.jacobian[i]
+        np.subtract(desired[i], frame.drift[i], out=rows.target)
 
 
 class FramePositionTask(FrameTask):

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from wbc.errors import FormulationError, ParameterError
-from wbc.expression import Inequality
+from wbc.expression import RowBlock
 from wbc.state import ModelState
 from wbc.task import Constraint
 
@@ -18,40 +18,54 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 class TorqueLimits(Constraint):
-    """−τ_max ≤ τ ≤ τ_max, from the model's effort limits unless given."""
+    """−τ_max ≤ τ ≤ τ_max, from the model's effort limits unless given.
+
+    The torques follow from the equations of motion, so these rows are the
+    actuated dynamics rows [M_a, −J_aᵀ] with their bounds shifted by h_a.
+    """
+
+    inequality = True
+    blocks = ("tau",)
+    constant_rows = True
 
     def __init__(self, limits=None, name: str = "torque_limits") -> None:
         self.name = name
         self._limits = limits
 
     def bind(self, stack: "Stack") -> None:
-        if "tau" not in stack.layout:
+        if not stack.has_torques:
             raise FormulationError(f"{self.name}: the stack has no torques (dynamics=False)")
         robot = stack.robot
         limits = robot.effort_limit if self._limits is None else vector(self._limits, robot.na, self.name)
         if np.any(limits <= 0):
             raise ParameterError(f"{self.name}: torque limits must be positive, got {limits}")
         self.limits = limits
-        self._eye = np.eye(robot.na)
         self.row_names = list(robot.joint_names)
 
-    def compute(self, state: ModelState) -> Inequality:
-        return Inequality({"tau": self._eye}, -self.limits, self.limits, self.row_names)
+    def setup(self, rows: RowBlock) -> None:
+        np.fill_diagonal(rows.A["tau"], 1.0)
+        rows.lower[:] = -self.limits
+        rows.upper[:] = self.limits
+
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        """Constant rows: the compiled layout substitutes the torques each step."""
 
 
 class _JointBounds(Constraint):
     """Bounds on the actuated joints' accelerations derived from a limit."""
 
+    inequality = True
+
     def bind(self, stack: "Stack") -> None:
         robot = stack.robot
         self.joints, self.q_idx, self.v_idx = joint_selection(robot, None, self.name)
-        k = len(self.joints)
-        self._select = np.zeros((k, robot.nv))
-        self._select[np.arange(k), self.v_idx] = 1.0
         self.row_names = list(self.joints)
         self.q_min = robot.model.lowerPositionLimit[self.q_idx]
         self.q_max = robot.model.upperPositionLimit[self.q_idx]
         self.v_max = robot.model.velocityLimit[self.v_idx]
+
+    def setup(self, rows: RowBlock) -> None:
+        rows.A["qdd"][np.arange(len(self.joints)), self.v_idx] = 1.0
 
 
 class JointPositionLimits(_JointBounds):
@@ -62,28 +76,28 @@ class JointPositionLimits(_JointBounds):
     """
 
     def __init__(self, horizon: float = 0.02, name: str = "joint_position_limits") -> None:
-        if not horizon > 0:
+        if not (np.isfinite(horizon) and horizon > 0):
             raise ParameterError(f"{name}: horizon must be positive, got {horizon}")
         self.name = name
         self.horizon = float(horizon)
 
-    def compute(self, state: ModelState) -> Inequality:
+    def write(self, state: ModelState, rows: RowBlock) -> None:
         T = self.horizon
-        q, v = state.q[self.q_idx], state.v[self.v_idx]
-        lower = 2.0 * (self.q_min - q - v * T) / T**2
-        upper = 2.0 * (self.q_max - q - v * T) / T**2
-        return Inequality({"qdd": self._select}, lower, upper, self.row_names)
+        reach = state.q[self.q_idx] + state.v[self.v_idx] * T
+        np.multiply(self.q_min - reach, 2.0 / T**2, out=rows.lower)
+        np.multiply(self.q_max - reach, 2.0 / T**2, out=rows.upper)
 
 
 class JointVelocityLimits(_JointBounds):
     """−v_max ≤ q̇ + q̈ dt ≤ v_max over one step dt [s]."""
 
     def __init__(self, dt: float = 0.001, name: str = "joint_velocity_limits") -> None:
-        if not dt > 0:
+        if not (np.isfinite(dt) and dt > 0):
             raise ParameterError(f"{name}: dt must be positive, got {dt}")
         self.name = name
         self.dt = float(dt)
 
-    def compute(self, state: ModelState) -> Inequality:
+    def write(self, state: ModelState, rows: RowBlock) -> None:
         v = state.v[self.v_idx]
-        return Inequality({"qdd": self._select}, (-self.v_max - v) / self.dt, (self.v_max - v) / self.dt, self.row_names)
+        np.multiply(-self.v_max - v, 1.0 / self.dt, out=rows.lower)
+        np.multiply(self.v_max - v, 1.0 / self.dt, out=rows.upper)

@@ -11,12 +11,12 @@ from typing import Sequence
 
 import numpy as np
 
-from wbc.expression import Affine
+from wbc.expression import RowBlock
 from wbc.feedback import FeedbackLaw
 from wbc.state import ModelState
 from wbc.task import Task
 
-from ._select import MOMENTUM, component_rows, vector
+from ._select import MOMENTUM, as_index, component_rows, vector
 
 
 class CentroidalMomentumTask(Task):
@@ -31,6 +31,7 @@ class CentroidalMomentumTask(Task):
         self.name = name
         self.rows = component_rows(components, MOMENTUM, name)
         self.row_names = [MOMENTUM[i] for i in self.rows]
+        self._index = as_index(self.rows)
         self.target = np.zeros(6)
 
     def set_target(self, rate) -> None:
@@ -44,10 +45,10 @@ class CentroidalMomentumTask(Task):
     def desired_rate(self, state: ModelState) -> np.ndarray:
         return self.target
 
-    def compute(self, state: ModelState) -> Affine:
-        rows = self.rows
-        desired = self.desired_rate(state)
-        return Affine({"qdd": state.Ag[rows]}, desired[rows] - state.Ag_drift[rows], self.row_names)
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        i = self._index
+        rows.A["qdd"][:] = state.Ag[i]
+        np.subtract(self.desired_rate(state)[i], state.Ag_drift[i], out=rows.target)
 
 
 class LinearMomentumTask(CentroidalMomentumTask):
@@ -87,10 +88,10 @@ class ComTask(LinearMomentumTask):
         super().__init__(law, reference, axes, name)
         self.row_names = list(axes)
 
-    def compute(self, state: ModelState) -> Affine:
-        axes = self.rows
-        target = self.com_acceleration(state)[axes] - state.com_drift[axes]
-        return Affine({"qdd": state.J_com[axes]}, target, self.row_names)
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        i, inverse_mass = self._index, state.inverse_mass
+        np.multiply(state.Ag[i], inverse_mass, out=rows.A["qdd"])
+        np.subtract(self.com_acceleration(state)[i], state.Ag_drift[i] * inverse_mass, out=rows.target)
 
 
 class AngularMomentumTask(CentroidalMomentumTask):

@@ -7,12 +7,12 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 import numpy as np
 
 from wbc.errors import FormulationError
-from wbc.expression import Affine
+from wbc.expression import RowBlock
 from wbc.feedback import FeedbackLaw
 from wbc.state import ModelState
 from wbc.task import Task
 
-from ._select import joint_selection, vector
+from ._select import as_index, joint_selection, vector
 
 if TYPE_CHECKING:  # pragma: no cover
     from wbc.formulation import Stack
@@ -43,9 +43,8 @@ class PostureTask(Task):
         robot = stack.robot
         self.joints, self.q_idx, self.v_idx = joint_selection(robot, self.joints, self.name)
         self.row_names = list(self.joints)
+        self._q, self._v = as_index(self.q_idx), as_index(self.v_idx)
         k = len(self.joints)
-        self._select = np.zeros((k, robot.nv))
-        self._select[np.arange(k), self.v_idx] = 1.0
         reference = self._initial_reference
         if isinstance(reference, Mapping):
             unknown = set(reference) - set(self.joints)
@@ -61,10 +60,13 @@ class PostureTask(Task):
         self.velocity = vector(velocity, k, f"{self.name} reference velocity")
         self.acceleration = vector(acceleration, k, f"{self.name} reference acceleration")
 
-    def compute(self, state: ModelState) -> Affine:
-        error = state.q[self.q_idx] - self.position
-        rate = state.v[self.v_idx] - self.velocity
-        return Affine({"qdd": self._select}, self.acceleration + self.law(error, rate), self.row_names)
+    def setup(self, rows: RowBlock) -> None:
+        rows.A["qdd"][np.arange(len(self.row_names)), self.v_idx] = 1.0
+
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        error = state.q[self._q] - self.position
+        rate = state.v[self._v] - self.velocity
+        np.add(self.acceleration, self.law(error, rate), out=rows.target)
 
 
 #: Thesis Eq. 71 by its name: the same task, given a PD law and a moving reference.

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from wbc.errors import FormulationError
-from wbc.expression import Affine
+from wbc.expression import RowBlock
 from wbc.state import ModelState
 from wbc.task import Task
 
@@ -18,7 +18,14 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 class ForceRegularizationTask(Task):
-    """f_c → f_ref for one contact (default zero: minimal forces, spread evenly)."""
+    """A contact's point forces → f_ref (default zero: minimal forces, spread evenly).
+
+    The rows are the contact's ``force_components()``: the point force itself
+    for a point contact, and for a sole the least-norm corner forces of its
+    wrench, so that the cost is the corner formulation's ‖f‖² (it spreads the
+    load over the sole instead of drawing the CoP to the sole frame's origin).
+    Removed with its contact.
+    """
 
     def __init__(self, contact: str, reference=None, name: str | None = None) -> None:
         self.contact = contact
@@ -27,32 +34,39 @@ class ForceRegularizationTask(Task):
 
     def bind(self, stack: "Stack") -> None:
         if self.contact not in stack.contacts:
-            raise FormulationError(f"{self.name}: no contact {self.contact!r} in the stack")
+            raise FormulationError(f"{self.name}: no contact {self.contact!r} in the stack; "
+                                   f"contacts: {sorted(stack.contacts)}")
         contact = stack.contacts[self.contact]
-        self.block = contact.block
-        n = contact.force_dim
-        self._eye = np.eye(n)
-        self.row_names = [f"p{i // 3}.f{'xyz'[i % 3]}" for i in range(n)]
-        self.reference = vector(0.0 if self._reference is None else self._reference, n, self.name)
+        self.blocks = (contact.block,)
+        self._map = contact.force_components()
+        self.row_names = list(contact.component_names)
+        self.reference = vector(0.0 if self._reference is None else self._reference, self._map.shape[0], self.name)
 
-    def compute(self, state: ModelState) -> Affine:
-        return Affine({self.block: self._eye}, self.reference, self.row_names)
+    def setup(self, rows: RowBlock) -> None:
+        rows.A[self.blocks[0]][:] = self._map
+
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        rows.target[:] = self.reference
 
 
 class TorqueRegularizationTask(Task):
     """τ → 0 (or a given reference) on all actuated joints."""
+
+    blocks = ("tau",)
+    constant_rows = True
 
     def __init__(self, reference=0.0, name: str = "torque_reg") -> None:
         self.name = name
         self._reference = reference
 
     def bind(self, stack: "Stack") -> None:
-        if "tau" not in stack.layout:
+        if not stack.has_torques:
             raise FormulationError(f"{self.name}: the stack has no torques (dynamics=False)")
-        na = stack.robot.na
-        self._eye = np.eye(na)
         self.row_names = list(stack.robot.joint_names)
-        self.reference = vector(self._reference, na, self.name)
+        self.reference = vector(self._reference, stack.robot.na, self.name)
 
-    def compute(self, state: ModelState) -> Affine:
-        return Affine({"tau": self._eye}, self.reference, self.row_names)
+    def setup(self, rows: RowBlock) -> None:
+        np.fill_diagonal(rows.A["tau"], 1.0)
+
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        rows.target[:] = self.reference

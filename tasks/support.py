@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from wbc.errors import FormulationError, ParameterError
-from wbc.expression import Inequality
+from wbc.expression import RowBlock
 from wbc.state import ModelState
 from wbc.task import Constraint
 
@@ -40,6 +40,8 @@ class WeldedFootLimits(Constraint):
         f_min: minimum normal force [N].
     """
 
+    inequality = True
+
     def __init__(self, side: str, mu: float = 0.9, f_min: float = 1.0, name: str = "welded_foot") -> None:
         if not mu > 0 or f_min < 0:
             raise ParameterError(f"{name}: need mu > 0 and f_min >= 0, got mu={mu}, f_min={f_min}")
@@ -54,7 +56,7 @@ class WeldedFootLimits(Constraint):
         self._sole_frame = robot.frame_id(foot.sole_frame)
         self._sole = foot.sole
 
-    def compute(self, state: ModelState) -> Inequality:
+    def write(self, state: ModelState, rows: RowBlock) -> None:
         sole = state.frame(self._sole_frame).position
         x_min, x_max, z_s = sole[0] - self._sole.back, sole[0] + self._sole.front, sole[2]
         A, d = state.Ag, state.Ag_drift
@@ -64,13 +66,12 @@ class WeldedFootLimits(Constraint):
         A_fz, b_fz = A[2], d[2] - m * g[2]
         A_my = A[4] + c[2] * A[0] - c[0] * A[2]
         b_my = d[4] + c[2] * d[0] - c[0] * d[2] - m * (c[2] * g[0] - c[0] * g[2])
-        rows = np.array([
-            x_max * A_fz - z_s * A_fx + A_my,  # p_x ≤ x_max
-            z_s * A_fx - A_my - x_min * A_fz,  # p_x ≥ x_min
-            A_fz,
-            self.mu * A_fz - A_fx,
-            self.mu * A_fz + A_fx,
-        ])
+        A_rows = rows.A["qdd"]
+        A_rows[0] = x_max * A_fz - z_s * A_fx + A_my  # p_x ≤ x_max
+        A_rows[1] = z_s * A_fx - A_my - x_min * A_fz  # p_x ≥ x_min
+        A_rows[2] = A_fz
+        A_rows[3] = self.mu * A_fz - A_fx
+        A_rows[4] = self.mu * A_fz + A_fx
         constants = np.array([
             x_max * b_fz - z_s * b_fx + b_my,
             z_s * b_fx - b_my - x_min * b_fz,
@@ -78,4 +79,4 @@ class WeldedFootLimits(Constraint):
             self.mu * b_fz - b_fx,
             self.mu * b_fz + b_fx,
         ])
-        return Inequality({"qdd": rows}, -constants, np.full(5, np.inf), self.row_names)
+        np.negative(constants, out=rows.lower)

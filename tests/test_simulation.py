@@ -193,7 +193,7 @@ def test_welded_foot_limits_predict_the_planar_ground_reaction(rng):
     planar = robots.load("huron_sagittal")
     sim = PlanarSim(planar)
     limits = WeldedFootLimits("welded", mu=0.7, f_min=0.0)
-    limits.bind(Stack(planar, []))
+    Stack(planar, []).add_constraint(limits)
     state = ModelState(planar)
     back, front = planar.foot("welded").sole.back, planar.foot("welded").sole.front
     for _ in range(5):

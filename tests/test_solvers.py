@@ -10,7 +10,7 @@ from tasks import (AsConstraint, ComTask, ForceRegularizationTask, FramePosition
                    TorqueLimits, TorqueRegularizationTask)
 from wbc import PD, HierarchicalQP, InfeasibleError, ModelState, NullspaceSolver, Stack, WeightedQP
 from wbc.errors import FormulationError
-from wbc.solvers.qp import DaqpBackend, ProxQPWorkspace, QpsolversBackend, QuadprogBackend
+from wbc.solvers.qp import DaqpBackend, ProxQPWorkspace, QpsolversBackend, QuadprogBackend, sense_vector
 
 MU = 0.9
 
@@ -30,7 +30,9 @@ def standing_stack(robot, solver_tasks=True, mu=MU, f_min=1.0):
 
 
 def check_physics(robot, state, contacts, solution, tol=1e-6):
-    """Recompute M, h and the corner Jacobians from Pinocchio directly and check the solution."""
+    """Recompute M, h and the contact Jacobians from Pinocchio directly (its own data, RNEA for
+    h) and check the solution: the equations of motion, each contact's force in its friction
+    cone (a sole's wrench by linear programming over its corner pyramids), the torque limits."""
     model, data = robot.model, robot.model.createData()
     q, v = state.q, state.v
     M = pin.crba(model, data, q)
@@ -40,18 +42,44 @@ def check_physics(robot, state, contacts, solution, tol=1e-6):
     pin.updateFramePlacements(model, data)
     generalized = np.r_[np.zeros(robot.n_base), solution.tau]
     for contact in contacts:
-        forces = solution.force(contact.name)
-        rotation = data.oMf[contact.frame_id].rotation
-        for fid, f in zip(contact.point_frames, forces):
-            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
-            generalized += J.T @ f
-            local = rotation.T @ f
-            scale = MU / np.sqrt(2) if contact.inner_pyramid else contact.mu
-            assert local[2] >= contact.f_min - tol
-            assert abs(local[0]) <= scale * local[2] + tol and abs(local[1]) <= scale * local[2] + tol
+        value = solution.force(contact.name)
+        J = pin.getFrameJacobian(model, data, contact.frame_id, pin.LOCAL)[: contact.force_dim]
+        generalized += J.T @ value
+        assert_in_cone(contact, value, tol)
     residual = M @ solution.qdd + h - generalized
     assert np.abs(residual).max() < tol * (1 + np.abs(generalized).max()), np.abs(residual).max()
     assert np.all(np.abs(solution.tau) <= robot.effort_limit + tol)
+
+
+def assert_in_cone(contact, value, tol=1e-6):
+    """A point force in its pyramid; a sole wrench produced by four corner forces, each in its
+    pyramid with at least f_min (a feasibility LP, independent of the wrench cone's rows)."""
+    mu = contact.mu / np.sqrt(2) if contact.inner_pyramid else contact.mu
+    scale = 1.0 + np.abs(value).max()
+    if contact.force_dim == 3:
+        assert value[2] >= contact.f_min - tol * scale
+        assert abs(value[0]) <= mu * value[2] + tol * scale and abs(value[1]) <= mu * value[2] + tol * scale
+        return
+    assert corners_can_produce(contact.corners, value, mu, contact.f_min, slack=tol * scale), value
+
+
+def corners_can_produce(corners, wrench, mu, f_min=0.0, slack=0.0) -> bool:
+    """Whether forces at the corners, each with |f_t| ≤ mu f_n (per axis) and f_n ≥ f_min, sum to the
+    wrench (about the sole origin), up to ``slack`` on each equation."""
+    from scipy.optimize import linprog
+
+    k = len(corners)
+    G = np.zeros((6, 3 * k))
+    for i, p in enumerate(corners):
+        G[:3, 3 * i : 3 * i + 3] = np.eye(3)
+        G[3:, 3 * i : 3 * i + 3] = [[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]]
+    pyramid = np.array([[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu], [0, 0, -1.0]])
+    A_ub = np.kron(np.eye(k), pyramid)
+    b_ub = np.tile([0, 0, 0, 0, -f_min], k)
+    A_ub = np.vstack([A_ub, G, -G])
+    b_ub = np.concatenate([b_ub, wrench + slack, -wrench + slack])
+    result = linprog(np.zeros(3 * k), A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * (3 * k), method="highs")
+    return result.status == 0
 
 
 @pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP(), HierarchicalQP(backend="quadprog")],
@@ -213,7 +241,7 @@ def test_a_failed_lower_level_keeps_the_levels_above(huron_bent, caplog):
     stack, state, contacts = standing_stack(huron_bent)
     solver = HierarchicalQP()
     level = solver._level(1)
-    level.solve = lambda n, *rows: (QPResult(np.zeros(n), False, "FORCED_FAILURE", 0), np.zeros(n), np.zeros(0))
+    level.solve = lambda H, *rows: QPResult(np.zeros(H.shape[0]), False, "FORCED_FAILURE", 0)
     with caplog.at_level("WARNING", logger="wbc.solvers"):
         solution = solver.solve(stack.build(state))
     assert solution.ok and solution.unsolved_priority == 2
@@ -239,13 +267,19 @@ def test_fallback_holds_the_previous_solution(huron_bent, caplog):
     assert "holding the previous solution" in caplog.text
 
 
-def test_proxqp_workspace_is_updated_in_place(huron):
+@pytest.mark.parametrize("backend", ["daqp", "proxqp"])
+def test_workspace_is_updated_in_place(huron, backend):
+    """One back-end workspace per level, set up once per layout and updated in place."""
     stack, state, _ = standing_stack(huron)
-    solver = WeightedQP()
+    solver = WeightedQP(backend=backend)
     for _ in range(5):
         solver.solve(stack.build(state))
-    workspace = solver._levels[0].backend
-    assert workspace.inits == 1 and workspace.updates == 4
+    workspace = solver._level(0)
+    setups = workspace.setups if backend == "daqp" else workspace.inits
+    assert setups == 1 and workspace.updates == 4
+    stack.add(TorqueRegularizationTask(name="extra"), priority=3)  # a new layout: one new set-up
+    solver.solve(stack.build(state))
+    assert (workspace.setups if backend == "daqp" else workspace.inits) == 2
 
 
 @pytest.mark.parametrize("backend", ["quadprog", "daqp", "proxqp"])
@@ -259,7 +293,7 @@ def test_qpsolvers_backends_agree(huron_bent, backend):
     reference = WeightedQP(regularization=1e-6).solve(stack.build(state))
     other = WeightedQP(backend=backend, regularization=1e-6).solve(stack.build(state))
     expected = {"proxqp": ProxQPWorkspace, "quadprog": QuadprogBackend, "daqp": DaqpBackend}.get(backend, QpsolversBackend)
-    assert isinstance(WeightedQP(backend=backend)._level(0).backend, expected)
+    assert isinstance(WeightedQP(backend=backend)._level(0), expected)
     check_physics(huron, state, contacts, other, tol=1e-5)
     assert np.allclose(other.qdd, reference.qdd, atol=1e-3)
 
@@ -279,7 +313,9 @@ from wbc.solvers.cascade import HierarchicalQP
 from wbc.solvers.qp import QuadprogBackend
 d = np.load({str(data)!r})
 H = d["H"] + (HierarchicalQP().regularization - 1e-10) * np.eye(d["H"].shape[0])  # saved with 1e-10 added
-r = QuadprogBackend().solve(H, d["g"], d["A"], d["b"], d["C"], d["l"], d["u"])
+K = np.vstack([d["A"], d["C"]])
+sense = np.r_[np.full(d["A"].shape[0], 5), np.zeros(d["C"].shape[0])]
+r = QuadprogBackend().solve(H, d["g"], K, np.r_[d["b"], d["l"]], np.r_[d["b"], d["u"]], sense)
 Cz = d["C"] @ r.z
 print(r.solved, float(np.max(np.maximum(d["l"] - Cz, 0) + np.maximum(Cz - d["u"], 0))))
 """
@@ -288,6 +324,57 @@ print(r.solved, float(np.max(np.maximum(d["l"] - Cz, 0) + np.maximum(Cz - d["u"]
     solved, violation = out.stdout.split()
     assert solved == "True" and float(violation) < 1e-6
     d = np.load(data)  # the default back end, DAQP, solves it too (and cannot loop: it has an iteration limit)
-    result = DaqpBackend().solve(d["H"] + 1e-8 * np.eye(d["H"].shape[0]), d["g"], d["A"], d["b"], d["C"], d["l"], d["u"])
+    K = np.vstack([d["A"], d["C"]])
+    sense = sense_vector(np.r_[np.ones(d["A"].shape[0], bool), np.zeros(d["C"].shape[0], bool)])
+    result = DaqpBackend().solve(d["H"] + 1e-8 * np.eye(d["H"].shape[0]), d["g"], K, np.r_[d["b"], d["l"]],
+                                 np.r_[d["b"], d["u"]], sense)
     Cz = d["C"] @ result.z
     assert result.solved and np.max(np.maximum(d["l"] - Cz, 0) + np.maximum(Cz - d["u"], 0)) < 1e-5
+
+
+def test_structure_changes_never_reuse_stale_buffers(huron_bent, rng):
+    """Regression (issue 9): toggling a torque task and a posture task at priority 2 every step used
+    to reuse a torque-elimination cache keyed by id() of freed buffers (30 of 300 solves wrong).
+    Each toggled solve must equal the same stack built from scratch."""
+    robot = huron_bent
+    q0 = robot.nominal_configuration()
+
+    def stack_with(kind, state):
+        stack, _, _ = standing_stack(robot, solver_tasks=False)
+        stack.add(ComTask(PD(50.0), state.com + np.array([0.02, 0.01, -0.01])), priority=1)
+        return stack, add_second(stack, kind)
+
+    def add_second(stack, kind):
+        if kind == 0:
+            return stack.add(TorqueRegularizationTask(name="second"), priority=2, weight=0.3)
+        return stack.add(PostureTask(PD(5.0), q0[7:] + 0.1, name="second"), priority=2)
+
+    state = ModelState(robot).update(q0, np.zeros(robot.nv))
+    toggled, _ = stack_with(0, state)
+    solver = WeightedQP(backend="quadprog")
+    for k in range(300):
+        _, v = random_state(robot, rng, v_scale=0.05)
+        state.update(q0, v)
+        toggled.remove("second")
+        add_second(toggled, k % 2)
+        fresh, _ = stack_with(k % 2, ModelState(robot).update(q0, np.zeros(robot.nv)))
+        a = solver.solve(toggled.build(state))
+        b = WeightedQP(backend="quadprog").solve(fresh.build(state))
+        assert np.allclose(a.x, b.x, atol=1e-9) and np.allclose(a.tau, b.tau, atol=1e-8), k
+
+
+def test_proxqp_warm_start_never_misreports_infeasibility(huron_bent, rng):
+    """Regression (issue 9): ProxQP 0.8, warm-started from a distant solution, reported feasible
+    standing problems PRIMAL_INFEASIBLE; a cold retry solves them. Consecutive problems at random
+    velocities: every one solved, hard rows met, the CoM task as good as DAQP's to 5 %."""
+    robot = huron_bent
+    stack, state, _ = standing_stack(robot)
+    proxqp, daqp = WeightedQP(backend="proxqp"), WeightedQP()
+    for _ in range(150):
+        _, v = random_state(robot, rng, v_scale=0.5)
+        state.update(robot.nominal_configuration(), v)
+        problem = stack.build(state)
+        a, b = proxqp.solve(problem), daqp.solve(problem)
+        assert problem.max_violation(a.x) < 1e-4
+        assert a.residuals()["com"] <= 1.05 * b.residuals()["com"] + 1e-6
+    assert proxqp._level(0).cold_retries > 0  # the misreport happened and was handled

@@ -1,11 +1,14 @@
-"""Affine expressions over named blocks of decision variables.
+"""Named blocks of decision variables, the rows a term writes, and affine expressions.
 
-The decision vector x is a stack of named blocks, e.g. ``qdd`` (nv joint
-accelerations), ``tau`` (na actuated torques) and ``f:left`` (the stacked
-contact-point forces of contact ``left``). Tasks and constraints never index
-into x; they return an :class:`Affine` (``Σ_b A_b x_b`` compared with a
-target) or an :class:`Inequality` keyed by block name, and the formulation
-places the blocks.
+The decision vector x is a stack of named blocks: ``qdd`` (nv joint
+accelerations) and one block per contact (``f:left``: a 6-D wrench for a flat
+sole, a 3-D force for a point). The torques are not decision variables: the
+equations of motion define them, τ = T x + t, and a term that speaks of the
+``tau`` block has it substituted when the stack is compiled
+(:mod:`wbc.layout`). Tasks and constraints never index into x: each writes
+its rows block by block into a :class:`RowBlock` of views, and
+:meth:`~wbc.task.Term.compute` returns the same rows as an :class:`Affine` or
+:class:`Inequality` for inspection.
 """
 
 from __future__ import annotations
@@ -55,6 +58,39 @@ class VariableLayout:
         return f"VariableLayout({inner})"
 
 
+class RowBlock:
+    """The rows one term writes: a view per decision block, and its target or bounds.
+
+    ``A[block]`` is an (m x dim) view into the stack's preallocated matrix;
+    equality terms write ``target`` (m,), inequality terms ``lower`` and
+    ``upper`` (m,; ±inf for one-sided rows). Entries a term never writes stay
+    as set by its :meth:`~wbc.task.Term.setup` (zero otherwise).
+    """
+
+    __slots__ = ("A", "target", "lower", "upper")
+
+    def __init__(self, A: dict[str, np.ndarray], target=None, lower=None, upper=None) -> None:
+        self.A = A
+        self.target = target
+        self.lower = lower
+        self.upper = upper
+
+    @staticmethod
+    def fresh(rows: int, dims: Mapping[str, int], inequality: bool) -> "RowBlock":
+        """New zero buffers (for inspection, outside a compiled stack)."""
+        A = {block: np.zeros((rows, dim)) for block, dim in dims.items()}
+        if inequality:
+            return RowBlock(A, lower=np.full(rows, -np.inf), upper=np.full(rows, np.inf))
+        return RowBlock(A, target=np.zeros(rows))
+
+    def expression(self, names: Sequence[str]) -> "Affine | Inequality":
+        """Copies of the rows as an :class:`Affine` or :class:`Inequality`."""
+        terms = {block: view.copy() for block, view in self.A.items()}
+        if self.target is not None:
+            return Affine(terms, self.target.copy(), list(names))
+        return Inequality(terms, self.lower.copy(), self.upper.copy(), list(names))
+
+
 @dataclass
 class Affine:
     """``Σ_b terms[b] @ x_b`` to be made equal to ``target`` (one name per row).
@@ -76,12 +112,6 @@ class Affine:
     def rows(self) -> int:
         return len(self.names)
 
-    def dense(self, layout: VariableLayout) -> np.ndarray:
-        """The full-width matrix of this expression."""
-        out = np.zeros((self.rows, layout.size))
-        place(out, self.terms, layout)
-        return out
-
 
 @dataclass
 class Inequality:
@@ -102,18 +132,3 @@ class Inequality:
     @property
     def rows(self) -> int:
         return len(self.names)
-
-
-def place(out: np.ndarray, terms: Mapping[str, np.ndarray], layout: VariableLayout) -> None:
-    """Write each block matrix into its columns of ``out`` (rows already sliced).
-
-    Raises :class:`DimensionError` when a block's shape does not match its rows and columns.
-    """
-    for block, matrix in terms.items():
-        cols = layout.slice(block)
-        if matrix.shape != (out.shape[0], cols.stop - cols.start):
-            raise DimensionError(
-                f"block {block!r} has shape {getattr(matrix, 'shape', None)}, expected "
-                f"({out.shape[0]}, {cols.stop - cols.start}) from the rows and the layout"
-            )
-        out[:, cols] = matrix

@@ -42,7 +42,9 @@ class PD(FeedbackLaw):
         self.kd = 2.0 * np.sqrt(self.kp) if kd is None else _positive("kd", kd, allow_zero=True)
 
     def __call__(self, error, rate):
-        return -self.kp * np.asarray(error) - self.kd * np.asarray(rate)
+        out = np.multiply(error, -self.kp)
+        out -= np.multiply(rate, self.kd)
+        return out
 
     def __repr__(self) -> str:
         return f"PD(kp={self.kp}, kd={self.kd})"

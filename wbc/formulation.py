@@ -1,237 +1,116 @@
-"""A stack of prioritised tasks and hard constraints, and the problem it builds.
+"""A stack of prioritised tasks and hard constraints over contacts that come and go.
 
-:class:`Stack` holds the decision layout (``qdd``, ``tau``, one force block
-per contact), the hard constraints (the floating-base dynamics, each contact's
-rigid-contact and friction constraints, anything added) and the tasks, each
-with a priority (1 = highest) and a weight. :meth:`Stack.build` evaluates
-every term at the current state into a :class:`Problem`: dense matrices with a
-name per row, which any solver of :mod:`wbc.solvers` takes and which a user can
-inspect (:meth:`Problem.residuals`, :meth:`Problem.violations`).
+:class:`Stack` holds the contacts (each with a force block and its own
+constraints), the hard constraints (the floating-base dynamics, the contacts'
+constraints, anything added) and the tasks, each with a priority (1 = highest)
+and a weight. Its structure is compiled once into a fixed layout
+(:mod:`wbc.layout`) and recompiled only when it changes; :meth:`Stack.build`
+then writes every term's values in place and returns the
+:class:`~wbc.problem.Problem`, which any solver of :mod:`wbc.solvers` takes and
+a user can inspect (row names, residuals, violations).
+
+Contacts are added and removed at run time, as TSID's ``addRigidContact`` /
+``removeRigidContact(name, transition_duration)`` and PlaCo's
+``add_planar_contact`` / ``remove_contact``: a contact's force block, its
+rigid-contact and friction rows and its Jᵀf in the equations of motion come
+and go together. With a ramp, the upper bound on its normal force falls
+linearly to zero before the contact is removed (lift-off) or rises from zero
+after it is added (touchdown).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Iterable, Sequence
-
-import numpy as np
+import logging
+from dataclasses import dataclass
+from typing import Iterable
 
 from robots import Robot
 
 from .dynamics import DynamicsConstraint
-from .errors import FormulationError
-from .expression import Affine, Inequality, VariableLayout, place
+from .errors import FormulationError, ParameterError
+from .layout import CompiledLayout
+from .problem import Problem
 from .state import ModelState
 from .task import Constraint, Contact, Task, Term
 
-
-@dataclass
-class Rows:
-    """Stacked rows ``lower ≤ A x ≤ upper`` (``lower == upper`` for equalities)."""
-
-    A: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    names: list[str]
-    owners: list[tuple[Term, slice]] = field(default_factory=list)
-    weights: np.ndarray | None = None  # per-row weights, tasks only
-
-    @property
-    def rows(self) -> int:
-        return self.A.shape[0]
-
-    @property
-    def b(self) -> np.ndarray:
-        return self.lower
-
-    @staticmethod
-    def empty(n: int) -> "Rows":
-        z = np.zeros(0)
-        return Rows(np.zeros((0, n)), z, z.copy(), [], [], z.copy())
+log = logging.getLogger("wbc.formulation")
 
 
 @dataclass
-class Level:
-    """One priority level: least-squares rows and soft inequality rows."""
+class _Ramp:
+    """A normal-force bound moving linearly from ``start_force`` to ``end_force`` over ``duration``."""
 
-    priority: int
-    equalities: Rows
-    inequalities: Rows
+    removing: bool
+    duration: float
+    start_force: float
+    end_force: float
+    start: float | None = None  # time of the first build after the ramp was asked for
 
-
-@dataclass
-class Problem:
-    """A built control-step problem. Solvers read it; users inspect it.
-
-    ``objective`` and ``soft`` stack the task rows of every level (highest
-    priority first); each level's rows are views into them.
-    """
-
-    layout: VariableLayout
-    equalities: Rows
-    inequalities: Rows
-    levels: list[Level]
-    objective: Rows | None = None
-    soft: Rows | None = None
-
-    @property
-    def n(self) -> int:
-        return self.layout.size
-
-    def stacked(self) -> tuple[Rows, Rows]:
-        """All levels' equality and inequality task rows, stacked."""
-        if self.objective is None or self.soft is None:
-            n = self.layout.size
-            return stack_rows([lvl.equalities for lvl in self.levels], n), stack_rows([lvl.inequalities for lvl in self.levels], n)
-        return self.objective, self.soft
-
-    def residuals(self, x: np.ndarray) -> dict[str, float]:
-        """Norm of each task's residual at x (inequality tasks: norm of violation)."""
-        out: dict[str, float] = {}
-        for level in self.levels:
-            rows = level.equalities
-            r = rows.A @ x - rows.lower
-            for term, s in rows.owners:
-                out[term.name] = float(np.linalg.norm(r[s]))
-            rows = level.inequalities
-            v = _violation(rows, x)
-            for term, s in rows.owners:
-                out[term.name] = float(np.linalg.norm(v[s]))
-        return out
-
-    def violations(self, x: np.ndarray, tol: float = 1e-6, inequalities: bool = True) -> list[tuple[str, float]]:
-        """Hard-constraint rows violated by more than ``tol`` at x, worst first."""
-        eq = np.abs(self.equalities.A @ x - self.equalities.lower)
-        ineq = _violation(self.inequalities, x) if inequalities else np.zeros(0)
-        if max(eq.max(initial=0.0), ineq.max(initial=0.0)) <= tol:
-            return []
-        found = [(self.equalities.names[i], float(eq[i])) for i in np.flatnonzero(eq > tol)]
-        found += [(self.inequalities.names[i], float(ineq[i])) for i in np.flatnonzero(ineq > tol)]
-        return sorted(found, key=lambda item: -item[1])
-
-
-def stack_rows(rows: list[Rows], n: int) -> Rows:
-    """Rows stacked into one block (owners dropped)."""
-    rows = [r for r in rows if r.rows]
-    if not rows:
-        return Rows.empty(n)
-    return Rows(
-        np.vstack([r.A for r in rows]),
-        np.concatenate([r.lower for r in rows]),
-        np.concatenate([r.upper for r in rows]),
-        [name for r in rows for name in r.names],
-        weights=np.concatenate([r.weights if r.weights is not None else np.ones(r.rows) for r in rows]),
-    )
-
-
-def _violation(rows: Rows, x: np.ndarray) -> np.ndarray:
-    ax = rows.A @ x
-    return np.maximum(0.0, rows.lower - ax) + np.maximum(0.0, ax - rows.upper)
-
-
-def _evaluate(entries: Sequence[tuple[Term, float]], state: ModelState):
-    """Compute each term once; split the results into equality and inequality rows."""
-    eq, ineq = [], []
-    for term, weight in entries:
-        expr = term.compute(state)
-        (eq if isinstance(expr, Affine) else ineq).append((term, weight, expr))
-    return eq, ineq
-
-
-class _Assembler:
-    """Evaluates terms into preallocated rows, reallocating only when shapes change."""
-
-    def __init__(self, layout: VariableLayout) -> None:
-        self.layout = layout
-        self._key: tuple | None = None
-        self._rows: Rows | None = None
-
-    def assemble(self, exprs: Sequence[tuple[Term, float, Affine | Inequality]], equality: bool) -> Rows:
-        # Same terms, row counts and blocks as last step: the zero pattern is the
-        # same, so only the blocks are rewritten.
-        key = tuple((id(t), e.rows, tuple(e.terms)) for t, _, e in exprs)
-        if key != self._key:
-            self._allocate(exprs)
-            self._key = key
-        rows = self._rows
-        for (term, weight, expr), (_, s) in zip(exprs, rows.owners):
-            place(rows.A[s], expr.terms, self.layout)
-            if equality:
-                rows.lower[s] = expr.target
-                rows.upper[s] = expr.target
-            else:
-                rows.lower[s] = expr.lower
-                rows.upper[s] = expr.upper
-        return rows
-
-    def _allocate(self, exprs) -> None:
-        m = sum(e.rows for _, _, e in exprs)
-        rows = Rows(np.zeros((m, self.layout.size)), np.zeros(m), np.zeros(m), [], [], np.zeros(m))
-        start = 0
-        for term, weight, expr in exprs:
-            s = slice(start, start + expr.rows)
-            rows.owners.append((term, s))
-            rows.names.extend(f"{term.name}[{n}]" for n in expr.names)
-            rows.weights[s] = weight
-            start += expr.rows
-        self._rows = rows
-
-
-def _level_view(rows: Rows, priority_of: dict[int, int], priority: int) -> Rows:
-    """The rows of one priority level, as views (levels are contiguous, in priority order)."""
-    mine = [(t, s) for t, s in rows.owners if priority_of[id(t)] == priority]
-    if not mine:
-        return Rows.empty(rows.A.shape[1])
-    start, stop = mine[0][1].start, mine[-1][1].stop
-    owners = [(t, slice(s.start - start, s.stop - start)) for t, s in mine]
-    return Rows(rows.A[start:stop], rows.lower[start:stop], rows.upper[start:stop], rows.names[start:stop], owners,
-                rows.weights[start:stop])
+    def bound(self, t: float) -> tuple[float, bool]:
+        """The bound at time t, and whether the ramp is over."""
+        if self.start is None:
+            self.start = t
+        fraction = (t - self.start) / self.duration
+        if fraction >= 1.0:
+            return self.end_force, True
+        return self.start_force + fraction * (self.end_force - self.start_force), False
 
 
 class Stack:
-    """Prioritised tasks over hard constraints, for one robot and contact set.
+    """Prioritised tasks over hard constraints, for one robot and its contacts.
 
     Args:
         robot: the robot.
-        contacts: active contacts; each adds a force block and its own
-            constraints (rigid contact, friction pyramid).
-        dynamics: include actuated torques and the floating-base equations of
-            motion as a hard constraint (False: a kinematic stack over ``qdd``).
+        contacts: the initial contacts (see :meth:`add_contact`).
+        dynamics: include the floating-base equations of motion as a hard
+            constraint and the torques through them (False: a kinematic stack over ``qdd``).
     """
 
     def __init__(self, robot: Robot, contacts: Iterable[Contact] = (), dynamics: bool = True) -> None:
         self.robot = robot
         self.contacts: dict[str, Contact] = {}
-        for contact in contacts:
-            if contact.name in self.contacts:
-                raise FormulationError(f"two contacts are named {contact.name!r}")
-            self.contacts[contact.name] = contact
-        if self.contacts and not dynamics:
-            raise FormulationError("contact forces need the dynamics: pass dynamics=True")
-        blocks = [("qdd", robot.nv)]
-        if dynamics:
-            blocks.append(("tau", robot.na))
-        blocks += [(c.block, c.force_dim) for c in self.contacts.values()]
-        self.layout = VariableLayout(blocks)
-        self.constraints: list[Constraint] = []
+        self._contact_terms: dict[str, list[Constraint]] = {}
+        self._constraints: list[Constraint] = []
         self._tasks: list[tuple[Task, int, float]] = []
         self._names: set[str] = set()
-        if dynamics:
-            self.add_constraint(DynamicsConstraint())
+        self._ramps: dict[str, _Ramp] = {}
+        self._layout: CompiledLayout | None = None
+        self.version = 0
+        self.dynamics = DynamicsConstraint() if dynamics else None
+        if self.dynamics is not None:
+            self._names.add(self.dynamics.name)
+        for contact in contacts:
+            self.add_contact(contact)
+
+    # structure ---------------------------------------------------------------------------------
+
+    @property
+    def has_torques(self) -> bool:
+        return self.dynamics is not None
+
+    def block_dim(self, block: str, who: str = "a term") -> int:
+        """Size of a decision block (``qdd``, ``tau``, ``f:<contact>``)."""
+        if block == "qdd":
+            return self.robot.nv
+        if block == "tau":
+            if self.dynamics is None:
+                raise FormulationError(f"{who}: the stack has no torques (dynamics=False)")
+            return self.robot.na
         for contact in self.contacts.values():
-            for constraint in contact.constraints():
-                self.add_constraint(constraint)
-        self._hard = (_Assembler(self.layout), _Assembler(self.layout))
-        self._objective = (_Assembler(self.layout), _Assembler(self.layout))
+            if contact.block == block:
+                return contact.force_dim
+        raise FormulationError(f"{who}: no decision block {block!r}; blocks: "
+                               f"{['qdd'] + (['tau'] if self.dynamics else []) + [c.block for c in self.contacts.values()]}")
 
     def add(self, task: Task, priority: int = 1, weight: float = 1.0) -> Task:
         """Add a task at ``priority`` (1 is the highest) with a weight within its level."""
         if not isinstance(task, Task):
             raise FormulationError(f"{task!r} is not a Task")
-        if priority < 1:
-            raise FormulationError(f"priority must be >= 1 (hard constraints are added with add_constraint), got {priority}")
-        if not weight > 0:
-            raise FormulationError(f"weight of {task.name!r} must be positive, got {weight}")
+        if isinstance(priority, bool) or int(priority) != priority or priority < 1:
+            raise FormulationError(f"priority must be an integer >= 1 (hard constraints are added with "
+                                   f"add_constraint), got {priority!r}")
+        if not weight > 0 or weight != weight or weight == float("inf"):
+            raise FormulationError(f"weight of {task.name!r} must be positive and finite, got {weight}")
         self._register(task)
         self._tasks.append((task, int(priority), float(weight)))
         return task
@@ -241,16 +120,98 @@ class Stack:
         if not isinstance(constraint, Constraint):
             raise FormulationError(f"{constraint!r} is not a Constraint")
         self._register(constraint)
-        self.constraints.append(constraint)
+        self._constraints.append(constraint)
         return constraint
 
     def remove(self, name: str) -> None:
-        """Remove a task or constraint by name."""
-        self._tasks = [t for t in self._tasks if t[0].name != name]
-        self.constraints = [c for c in self.constraints if c.name != name]
-        if name not in self._names:
+        """Remove a task or constraint by name (a contact's own constraints go with :meth:`remove_contact`)."""
+        for contact, terms in self._contact_terms.items():
+            if any(term.name == name for term in terms):
+                raise FormulationError(f"{name!r} belongs to contact {contact!r}: remove the contact with "
+                                       f"remove_contact({contact!r}), which also removes its force")
+        if name not in self._names or (self.dynamics is not None and name == self.dynamics.name):
             raise FormulationError(f"no task or constraint named {name!r}")
+        self._tasks = [t for t in self._tasks if t[0].name != name]
+        self._constraints = [c for c in self._constraints if c.name != name]
         self._names.discard(name)
+        self._changed()
+
+    def add_contact(self, contact: Contact, ramp: float = 0.0) -> Contact:
+        """Add a contact: its force block, its constraints and its force in the equations of motion.
+
+        With ``ramp`` > 0 [s], the upper bound on its normal force rises linearly
+        from 0 to the robot's weight over ``ramp`` (from the first build after
+        this call), then is lifted (touchdown without a force jump). Needs the
+        time in :meth:`build`.
+        """
+        if not isinstance(contact, Contact):
+            raise FormulationError(f"{contact!r} is not a Contact")
+        if self.dynamics is None:
+            raise FormulationError("contact forces need the dynamics: pass dynamics=True")
+        if contact.name in self.contacts:
+            raise FormulationError(f"two contacts are named {contact.name!r}")
+        terms = contact.constraints()
+        clash = [t.name for t in terms if t.name in self._names]
+        if clash:
+            raise FormulationError(f"contact {contact.name!r}: terms {clash} are already in the stack")
+        self.contacts[contact.name] = contact
+        try:
+            for term in terms:
+                term.attach(self)
+        except Exception:
+            del self.contacts[contact.name]
+            raise
+        self._names.update(t.name for t in terms)
+        self._contact_terms[contact.name] = terms
+        contact.max_normal_force = float("inf")
+        if ramp > 0:
+            contact.max_normal_force = 0.0
+            self._ramps[contact.name] = _Ramp(False, self._duration(ramp), 0.0, self.robot.mass * 9.81)
+        self._changed()
+        return contact
+
+    def remove_contact(self, name: str, ramp: float = 0.0, from_force: float | None = None) -> list[str]:
+        """Remove a contact, now or after a ramp.
+
+        ``ramp`` = 0: the contact, its constraints, its force block and every
+        task or constraint written on that block (e.g. its force regularisation)
+        go now; returns the names of the terms removed. ``ramp`` > 0 [s]: the
+        upper bound on its normal force falls linearly from ``from_force``
+        (default: the robot's weight) to 0 over ``ramp`` seconds from the next
+        build, and the contact is removed at the first build after that (lift-off
+        without a force jump). Needs the time in :meth:`build`.
+        """
+        if name not in self.contacts:
+            raise FormulationError(f"no contact named {name!r}; contacts: {sorted(self.contacts)}")
+        if ramp > 0:
+            start = self.robot.mass * 9.81 if from_force is None else float(from_force)
+            if not start >= 0:
+                raise ParameterError(f"contact {name!r}: from_force must be >= 0, got {from_force}")
+            self._ramps[name] = _Ramp(True, self._duration(ramp), start, 0.0)
+            return []
+        contact = self.contacts.pop(name)
+        self._ramps.pop(name, None)
+        removed = [t.name for t in self._contact_terms.pop(name)]
+        users = [t for t, _, _ in self._tasks if contact.block in t.blocks]
+        users += [c for c in self._constraints if contact.block in c.blocks]
+        for term in users:
+            self._tasks = [entry for entry in self._tasks if entry[0] is not term]
+            self._constraints = [c for c in self._constraints if c is not term]
+            removed.append(term.name)
+        self._names.difference_update(removed)
+        if users:
+            log.info("contact %r removed with the terms on its force: %s", name, [t.name for t in users])
+        self._changed()
+        return removed
+
+    def _duration(self, ramp: float) -> float:
+        if not (ramp > 0 and ramp < float("inf")):
+            raise ParameterError(f"ramp must be a positive finite duration [s], got {ramp}")
+        return float(ramp)
+
+    def transitions(self) -> dict[str, str]:
+        """Contacts whose normal-force bound is ramping: name → ``"lift-off"`` or ``"touchdown"``."""
+        return {name: "lift-off" if r.removing else "touchdown" for name, r in self._ramps.items()}
 
     def task(self, name: str) -> Task:
         for task, _, _ in self._tasks:
@@ -266,22 +227,58 @@ class Stack:
     def tasks(self) -> list[tuple[Task, int, float]]:
         return list(self._tasks)
 
-    def build(self, state: ModelState) -> Problem:
-        """Evaluate every term at ``state`` into a :class:`Problem`."""
+    @property
+    def constraints(self) -> list[Constraint]:
+        """Every hard constraint: the dynamics, the contacts' own, then those added."""
+        return self.hard_terms()
+
+    def hard_terms(self) -> list[Constraint]:
+        terms: list[Constraint] = [self.dynamics] if self.dynamics is not None else []
+        for contact_terms in self._contact_terms.values():
+            terms.extend(contact_terms)
+        return terms + self._constraints
+
+    # per step ----------------------------------------------------------------------------------
+
+    @property
+    def layout(self):
+        """The decision blocks of the current structure."""
+        return self.compile().columns
+
+    def compile(self) -> CompiledLayout:
+        """The compiled layout of the current structure (built once per structure)."""
+        if self._layout is None:
+            self._layout = CompiledLayout(self)
+        return self._layout
+
+    def build(self, state: ModelState, t: float | None = None) -> Problem:
+        """Write every term at ``state`` (and advance contact ramps to time ``t`` [s])."""
         if state.robot is not self.robot:
             raise FormulationError("the state belongs to another robot than this stack")
-        hard_eq, hard_ineq = _evaluate([(c, 1.0) for c in self.constraints], state)
-        ordered = sorted(self._tasks, key=lambda entry: entry[1])  # stable: insertion order within a level
-        eq, ineq = _evaluate([(t, w) for t, _, w in ordered], state)
-        objective = self._objective[0].assemble(eq, True)
-        soft = self._objective[1].assemble(ineq, False)
-        priority_of = {id(t): p for t, p, _ in self._tasks}
-        levels = [Level(p, _level_view(objective, priority_of, p), _level_view(soft, priority_of, p)) for p in self.priorities]
-        hard = (self._hard[0].assemble(hard_eq, True), self._hard[1].assemble(hard_ineq, False))
-        return Problem(self.layout, hard[0], hard[1], levels, objective, soft)
+        if self._ramps:
+            self._advance(t)
+        return self.compile().write(state)
+
+    def _advance(self, t: float | None) -> None:
+        if t is None:
+            raise FormulationError(f"contacts {sorted(self._ramps)} are ramping their force: "
+                                   "pass the time, build(state, t)")
+        for name, ramp in list(self._ramps.items()):
+            bound, over = ramp.bound(float(t))
+            if over and ramp.removing:
+                self.remove_contact(name)
+                continue
+            self.contacts[name].max_normal_force = float("inf") if over else bound
+            if over:
+                del self._ramps[name]
 
     def _register(self, term: Term) -> None:
         if term.name in self._names:
             raise FormulationError(f"a task or constraint named {term.name!r} is already in the stack")
-        term.bind(self)
+        term.attach(self)
         self._names.add(term.name)
+        self._changed()
+
+    def _changed(self) -> None:
+        self._layout = None
+        self.version += 1

@@ -12,11 +12,17 @@ Conventions:
       origin at the frame, axes of the world.
     * Drifts are classical accelerations at zero joint acceleration:
       ``a_frame = J qdd + drift`` (the ``J̇ q̇`` term of thesis Eq. 36 and 49).
+    * :meth:`ModelState.frame_local` gives the same in the frame's own axes
+      (``LOCAL``), where a sole's contact wrench and its cone are constant.
+    * The matrices (M, h, Ag) are Pinocchio's own buffers, valid until the
+      next update: copy them to keep them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import math
 
 import numpy as np
 import pinocchio as pin
@@ -26,6 +32,7 @@ from robots import Robot
 from .errors import StateError
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+LOCAL = pin.ReferenceFrame.LOCAL
 
 
 @dataclass
@@ -66,12 +73,14 @@ class ModelState:
         self.model = robot.model
         self.data = robot.model.createData()
         self.mass = robot.mass
+        self.inverse_mass = 1.0 / robot.mass
         self.nq, self.nv, self.na = robot.nq, robot.nv, robot.na
         self.gravity_vector = np.array(self.model.gravity.linear)
         self._zero_v = np.zeros(self.nv)
-        self._lower = np.tril_indices(self.nv, -1)
         self._frames: dict[int, FrameState] = {}
         self._jacobians: dict[int, np.ndarray] = {}
+        self._local: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._shapes = ((self.nq,), (self.nv,))
         self._gravity: np.ndarray | None = None
         self.step = 0
         self.q = pin.neutral(self.model)
@@ -81,26 +90,36 @@ class ModelState:
         """Compute every per-step quantity at (q, v). Raises :class:`StateError` on bad input."""
         q, v = self._checked(q, v)
         model, data = self.model, self.data
-        # Order matters: the momentum-rate pass at qdd = 0 leaves data.v and
-        # data.a holding the twists and drift accelerations read by frame().
-        self.Ag_drift = pin.computeCentroidalMomentumTimeVariation(model, data, q, v, self._zero_v).vector.copy()
-        pin.computeJointJacobians(model, data, q)
-        M = pin.crba(model, data, q)
-        M[self._lower] = M.T[self._lower]  # crba fills the upper triangle only
-        self.M = M.copy()
-        self.h = pin.nonLinearEffects(model, data, q, v).copy()
-        self.Ag = pin.ccrba(model, data, q, v).copy()
-        self.momentum = data.hg.vector.copy()
+        # The momentum-rate pass at qdd = 0 gives the drift Ȧg q̇, the CoM and the momentum
+        # (not Ag: pin 3.8 leaves data.Ag at zero) and leaves data.v and data.a holding
+        # the twists and drift accelerations that frame() reads; crba returns the whole
+        # symmetric M.
+        pin.computeCentroidalMomentumTimeVariation(model, data, q, v, self._zero_v)
+        self.Ag = pin.computeCentroidalMap(model, data, q)
+        self.M = pin.crba(model, data, q)
+        self.h = pin.nonLinearEffects(model, data, q, v)
+        pin.computeJointJacobians(model, data)
+        self.Ag_drift = data.dhg.vector
+        self.momentum = data.hg.vector
         self.com = data.com[0].copy()
-        self.com_velocity = self.momentum[:3] / self.mass
-        self.J_com = self.Ag[:3] / self.mass
-        self.com_drift = self.Ag_drift[:3] / self.mass
+        self.com_velocity = self.momentum[:3] * self.inverse_mass
         self.q, self.v = q, v
         self._frames.clear()
         self._jacobians.clear()
+        self._local.clear()
         self._gravity = None
         self.step += 1
         return self
+
+    @property
+    def J_com(self) -> np.ndarray:
+        """CoM Jacobian (3 x nv): the linear rows of Ag over the mass."""
+        return self.Ag[:3] * self.inverse_mass
+
+    @property
+    def com_drift(self) -> np.ndarray:
+        """CoM acceleration at q̈ = 0 (3,)."""
+        return self.Ag_drift[:3] * self.inverse_mass
 
     @property
     def gravity(self) -> np.ndarray:
@@ -132,9 +151,21 @@ class ModelState:
             self._jacobians[fid] = jacobian
         return jacobian
 
+    def frame_local(self, fid: int) -> tuple[np.ndarray, np.ndarray]:
+        """A frame's Jacobian (6 x nv) and classical drift (6,) in its own axes (cached for this step)."""
+        cached = self._local.get(fid)
+        if cached is None:
+            cached = (pin.getFrameJacobian(self.model, self.data, fid, LOCAL),
+                      pin.getFrameClassicalAcceleration(self.model, self.data, fid, LOCAL).vector)
+            self._local[fid] = cached
+        return cached
+
     def _checked(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
+        if (q.shape, v.shape) == self._shapes and math.isfinite(q @ q + v @ v):
+            if self.nq == self.nv or abs(q[3:7] @ q[3:7] - 1.0) <= 2e-3:
+                return q, v
         if q.shape != (self.nq,):
             raise StateError(f"q has shape {q.shape}, {self.robot.name} needs ({self.nq},)")
         if v.shape != (self.nv,):

@@ -1,12 +1,17 @@
 """The protocols of the task and constraint library (``tasks/`` implements them).
 
-A :class:`Task` or :class:`Constraint` is a small object that, given the
-per-step :class:`~wbc.state.ModelState`, returns an
-:class:`~wbc.expression.Affine` (equality rows) or an
-:class:`~wbc.expression.Inequality` over named decision blocks. A
-:class:`Contact` owns a block of contact-point forces and knows its Jacobians.
-Objects are bound to a :class:`~wbc.formulation.Stack` when added, which is
-where they check that the blocks and frames they need exist.
+A :class:`Task` or :class:`Constraint` is a small object of the per-step
+:class:`~wbc.state.ModelState`. When a stack is compiled it gives every term a
+:class:`~wbc.expression.RowBlock` of views into its preallocated matrices; the
+term writes its constant entries once (:meth:`Term.setup`) and its values
+every control step (:meth:`Term.write`), in place, the way TSID's tasks fill
+their preallocated constraints. :meth:`Term.compute` returns the same rows as
+an :class:`~wbc.expression.Affine` or :class:`~wbc.expression.Inequality`
+for inspection and tests.
+
+A :class:`Contact` owns a force block (a wrench or a point force) and knows
+its force Jacobian; it brings its own constraints (rigid contact, the wrench
+cone or friction pyramid with the normal-force bounds).
 """
 
 from __future__ import annotations
@@ -16,7 +21,8 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from .expression import Affine, Inequality
+from .errors import FormulationError
+from .expression import Affine, Inequality, RowBlock
 from .state import ModelState
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -24,16 +30,47 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 class Term(ABC):
-    """Common part of tasks and constraints: a name and static row names."""
+    """Common part of tasks and constraints.
+
+    Attributes (valid once bound): ``name``; ``row_names``, one per row;
+    ``blocks``, the decision blocks it writes (``"tau"`` for the torques).
+    ``inequality`` (class attribute): rows are ``lower ≤ A x ≤ upper`` rather
+    than ``A x = target``. ``constant_rows`` (class attribute): :meth:`write`
+    never changes the matrix entries, only the target or bounds (the compiled
+    layout may then skip work, e.g. copy the torque rows a torque limit selects).
+    """
 
     name: str
+    inequality = False
+    constant_rows = False
+    row_names: Sequence[str] = ()
+    blocks: tuple[str, ...] = ("qdd",)
 
     def bind(self, stack: "Stack") -> None:
-        """Called once when added to a stack; check blocks and frames here."""
+        """Called once when added to a stack: check blocks and frames, set ``row_names``."""
+
+    def setup(self, rows: RowBlock) -> None:
+        """Write the entries that never change (once per compiled layout)."""
 
     @abstractmethod
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        """Write this step's entries and target (or bounds) in place."""
+
+    def attach(self, stack: "Stack") -> None:
+        """Bind to ``stack`` and record the block sizes (called by the stack)."""
+        self.bind(stack)
+        self.row_names = list(self.row_names)
+        self._dims = {block: stack.block_dim(block, self.name) for block in self.blocks}
+
     def compute(self, state: ModelState) -> Affine | Inequality:
-        """The rows of this term at the current state."""
+        """This term's rows at ``state``, in fresh arrays (inspection, tests)."""
+        dims = getattr(self, "_dims", None)
+        if dims is None:
+            raise FormulationError(f"{self.name}: add the term to a stack before computing it")
+        rows = RowBlock.fresh(len(self.row_names), dims, self.inequality)
+        self.setup(rows)
+        self.write(state, rows)
+        return rows.expression(self.row_names)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r})"
@@ -49,39 +86,42 @@ class Constraint(Term):
 
 
 class Contact(ABC):
-    """A set of contact points on one body, each with a 3D force in world axes.
+    """A contact between one body and the environment, with its force block ``f:<name>``.
 
     Attributes:
-        name: contact name; its force block is ``f:<name>``.
-        point_frames: frame ids of the contact points.
-        mu: friction coefficient; f_min: minimum normal force per point [N].
+        name: contact name.
+        frame_id: the contact frame (its z axis is the contact normal).
+        force_dim: size of the force block (6 for a wrench, 3 for a point force).
+        mu: friction coefficient; f_min: minimum normal force [N] (per point,
+            see the implementation).
+        max_normal_force: upper bound on the normal force [N] for this step
+            (inf unless a contact transition ramps it, see
+            :meth:`~wbc.formulation.Stack.remove_contact`).
     """
 
     name: str
-    point_frames: Sequence[int]
+    frame_id: int
+    force_dim: int
     mu: float
     f_min: float
+    max_normal_force: float = float("inf")
 
     @property
     def block(self) -> str:
         return f"f:{self.name}"
 
-    @property
-    def force_dim(self) -> int:
-        return 3 * len(self.point_frames)
-
+    @abstractmethod
     def force_jacobian(self, state: ModelState) -> np.ndarray:
-        """Stacked linear Jacobians of the points (3k x nv): generalized force = Jᵀ f."""
-        return np.vstack([state.frame_jacobian(fid)[:3] for fid in self.point_frames])
-
-    def point_positions(self, state: ModelState) -> np.ndarray:
-        """World positions of the contact points (k x 3)."""
-        return np.array([state.frame(fid).position for fid in self.point_frames])
+        """J (force_dim x nv) such that the block's generalized force is Jᵀ x_block."""
 
     @abstractmethod
-    def normal_rotation(self, state: ModelState) -> np.ndarray:
-        """Rotation whose z column is the contact normal (world axes)."""
+    def constraints(self) -> list[Constraint]:
+        """The constraints the contact brings: rigid contact, friction and normal-force bounds."""
 
     @abstractmethod
-    def motion_constraint(self, state: ModelState) -> Affine:
-        """Rigid contact: the contact body does not accelerate (J qdd + J̇ q̇ = 0)."""
+    def normal_force(self, value: np.ndarray) -> float:
+        """The normal force [N] of a value of the force block."""
+
+    @abstractmethod
+    def point_forces(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (k x 3) and world forces (k x 3) at the contact's points."""

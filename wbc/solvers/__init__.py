@@ -1,6 +1,6 @@
-"""Three solvers over the same :class:`~wbc.formulation.Problem`.
+"""Three solvers over the same :class:`~wbc.problem.Problem`.
 
-* :class:`WeightedQP`: one weighted QP (persistent ProxQP workspace).
+* :class:`WeightedQP`: one weighted QP (persistent, warm-started DAQP workspace).
 * :class:`HierarchicalQP`: strict priorities, a cascade of QPs.
 * :class:`NullspaceSolver`: the thesis's null-space projection (equalities only).
 """
@@ -8,6 +8,7 @@
 from .base import Solution, Solver
 from .cascade import HierarchicalQP, WeightedQP
 from .nullspace import NullspaceSolver
-from .qp import ProxQPWorkspace, QpsolversBackend
+from .qp import DaqpBackend, ProxQPWorkspace, QpsolversBackend
 
-__all__ = ["Solution", "Solver", "HierarchicalQP", "WeightedQP", "NullspaceSolver", "ProxQPWorkspace", "QpsolversBackend"]
+__all__ = ["Solution", "Solver", "HierarchicalQP", "WeightedQP", "NullspaceSolver", "DaqpBackend", "ProxQPWorkspace",
+           "QpsolversBackend"]

@@ -11,19 +11,20 @@ import numpy as np
 
 from ..errors import InfeasibleError, ParameterError, SolverError
 from ..expression import VariableLayout
-from ..formulation import Problem
+from ..problem import Problem
 
 log = logging.getLogger("wbc.solvers")
 
 FAILURE_POLICIES = ("raise", "previous")
 
 
-@dataclass
+@dataclass(slots=True)
 class Solution:
     """A solved control step.
 
     Attributes:
-        x: the decision vector; ``qdd``, ``tau`` and :meth:`force` view its blocks.
+        x: the decision vector; ``qdd`` and :meth:`force` view its blocks.
+        tau: the actuated torques, τ = T x + t from the equations of motion.
         ok: False when this is a fallback after a failed solve (see ``error``).
         status: back-end status per level.
         iterations: back-end iterations per level.
@@ -31,9 +32,13 @@ class Solution:
         unsolved_priority: the first priority level whose QP failed while the levels
             above it had been solved (:class:`HierarchicalQP` then returns their
             optimum); None when every level was solved.
+
+    ``residuals`` and ``violations`` evaluate the problem's rows as last built:
+    call them before the next build.
     """
 
     x: np.ndarray
+    tau: np.ndarray
     layout: VariableLayout
     problem: Problem
     ok: bool = True
@@ -47,13 +52,18 @@ class Solution:
     def qdd(self) -> np.ndarray:
         return self.x[self.layout.slice("qdd")]
 
-    @property
-    def tau(self) -> np.ndarray:
-        return self.x[self.layout.slice("tau")]
-
     def force(self, contact: str) -> np.ndarray:
-        """Contact-point forces of a contact, one row per point (k x 3), world axes."""
-        return self.x[self.layout.slice(f"f:{contact}")].reshape(-1, 3)
+        """A contact's force block: a flat sole's wrench [f, τ] in its sole frame
+        (about the sole origin), a point contact's force in world axes."""
+        return self.x[self.layout.slice(f"f:{contact}")]
+
+    def point_forces(self, contact: str) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (k x 3) and forces (k x 3) at a contact's points (a sole's corners)."""
+        return self.problem.contacts[contact].point_forces(self.problem.state, self.force(contact))
+
+    def normal_force(self, contact: str) -> float:
+        """The normal force of a contact [N]."""
+        return self.problem.contacts[contact].normal_force(self.force(contact))
 
     def residuals(self) -> dict[str, float]:
         """Residual norm of each task at this solution."""
@@ -63,23 +73,38 @@ class Solution:
         """Hard-constraint rows this solution violates by more than ``tol``."""
         return self.problem.violations(self.x, tol)
 
+    def held(self, problem: Problem, error: Exception) -> "Solution":
+        """This solution carried over to ``problem`` (whose layout may differ): the same
+        torques, and the blocks both layouts share; new blocks are zero."""
+        if problem.layout is self.layout:
+            x = self.x.copy()
+        else:
+            x = np.zeros(problem.n)
+            for name, s in problem.layout.slices.items():
+                if name in self.layout:
+                    x[s] = self.x[self.layout.slice(name)]
+        return Solution(x, self.tau.copy(), problem.layout, problem, ok=False, error=error)
+
 
 class Solver(ABC):
-    """Base of the solvers: timing and the failure policy.
+    """Base of the solvers: timing, checks and the failure policy.
 
     ``on_failure="raise"`` (default) raises :class:`InfeasibleError` or
     :class:`SolverError`. ``on_failure="previous"`` is the control-loop
     fallback: it logs the error on the ``wbc.solvers`` logger and returns the
-    last successful solution's decision vector with ``ok=False`` and the error
-    attached; it still raises if no solve ever succeeded. ``failures`` counts
-    the failed solves.
+    last successful solution's torques (and, where the layouts share them, its
+    accelerations and forces) with ``ok=False`` and the error attached, also
+    across a change of contacts; it still raises if no solve ever succeeded.
+    ``failures`` counts the failed solves. ``verify=True`` re-checks every hard
+    row after each solve (a debugging aid: the back ends report their status).
     """
 
-    def __init__(self, on_failure: str = "raise", tolerance: float = 1e-6) -> None:
+    def __init__(self, on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
         if on_failure not in FAILURE_POLICIES:
             raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {on_failure!r}")
         self.on_failure = on_failure
         self.tolerance = tolerance
+        self.verify = verify
         self.failures = 0
         self._last: Solution | None = None
 
@@ -87,12 +112,14 @@ class Solver(ABC):
         start = time.perf_counter()
         try:
             solution = self._solve(problem)
+            if self.verify:
+                self._check_hard(problem, solution.x, solution.status, 0)
         except (InfeasibleError, SolverError) as exc:
             self.failures += 1
-            if self.on_failure == "raise" or self._last is None or self._last.layout is not problem.layout:
+            if self.on_failure == "raise" or self._last is None:
                 raise
             log.warning("QP failed, holding the previous solution: %s", exc)
-            solution = Solution(self._last.x.copy(), problem.layout, problem, ok=False, error=exc)
+            solution = self._last.held(problem, exc)
         else:
             self._last = solution
         solution.solve_time = time.perf_counter() - start

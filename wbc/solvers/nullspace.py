@@ -18,20 +18,46 @@ Computed in a basis rather than with n × n projectors: with Z_k an
 orthonormal basis of the remaining freedom (N_k = Z_k Z_kᵀ),
 (A_k N_{k−1})⁺ = Z_{k−1} (A_k Z_{k−1})⁺, and one SVD of the small A_k Z_{k−1}
 gives both its pseudo-inverse and the next basis, Z_k = Z_{k−1} V_⊥. The hard
-equalities give x_0 and Z_0 (QR), after the torques are substituted from the
-equations of motion (:mod:`wbc.solvers.reduction`): the same steps on a
-problem of 42 instead of 54 variables for HURON.
+equalities give x_0 and Z_0 (QR). The problem's variables are q̈ and the
+contact forces, the torques being substituted from the equations of motion
+(:mod:`wbc.layout`); without that the least-norm choice, where no task or
+constraint decides, would be over (q̈, τ, f) instead of (q̈, f).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ..errors import FormulationError, ParameterError
-from ..formulation import Problem
+from ..problem import Problem
 from .base import Solution, Solver
-from .cascade import affine_nullspace
-from .reduction import TorqueElimination
+
+
+def affine_nullspace(A: np.ndarray, b: np.ndarray, rcond: float) -> tuple[np.ndarray, np.ndarray]:
+    """Least-norm solution of A x = b and an orthonormal basis of null(A).
+
+    A QR factorisation of Aᵀ (LAPACK, about 5× cheaper than an SVD here) when A
+    has full row rank; an SVD with the relative cut-off ``rcond`` otherwise.
+    """
+    m, n = A.shape
+    if m == 0:
+        return np.zeros(n), np.eye(n)
+    if m < n:
+        factor, tau, _, info = lapack.dgeqrf(np.asfortranarray(A.T))
+        diagonal = np.abs(np.diag(factor[:m, :m]))
+        if info == 0 and diagonal.min() > rcond * max(diagonal.max(), 1.0) * 10:
+            full = np.zeros((n, n), order="F")
+            full[:, :m] = factor
+            Q, _, info = lapack.dorgqr(full, tau)
+            if info == 0:
+                y, info = lapack.dtrtrs(factor[:m, :m], b, lower=0, trans=1)  # Rᵀ y = b
+                if info == 0:
+                    return Q[:, :m] @ y, Q[:, m:]
+    U, sigma, Vt = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.sum(sigma > rcond * max(sigma[0], 1.0))) if sigma.size else 0
+    x = Vt[:rank].T @ ((U[:, :rank].T @ b) / sigma[:rank])
+    return x, Vt[rank:].T
 
 
 class NullspaceSolver(Solver):
@@ -43,16 +69,11 @@ class NullspaceSolver(Solver):
             ``"ignore"`` to solve without them (the solution's
             :meth:`~wbc.solvers.base.Solution.violations` then tells which
             were violated, e.g. the friction pyramid).
-        eliminate_torques: substitute τ from the equations of motion first
-            (it only changes which solution is picked where no task or
-            constraint decides: the least-norm one over (q̈, f) instead of (q̈, τ, f)).
     """
 
     def __init__(self, rcond: float = 1e-6, inequalities: str = "raise", on_failure: str = "raise",
-                 tolerance: float = 1e-6, eliminate_torques: bool = True) -> None:
-        super().__init__(on_failure, tolerance)
-        self.eliminate_torques = eliminate_torques
-        self._reduction = TorqueElimination()
+                 tolerance: float = 1e-6, verify: bool = False) -> None:
+        super().__init__(on_failure, tolerance, verify)
         if inequalities not in ("raise", "ignore"):
             raise ParameterError(f"inequalities must be 'raise' or 'ignore', got {inequalities!r}")
         if not 0 < rcond < 1:
@@ -68,11 +89,10 @@ class NullspaceSolver(Solver):
                     f"the null-space solver takes equality-only stacks; inequality rows: {names[:6]}"
                     f"{' ...' if len(names) > 6 else ''} (pass inequalities='ignore' to drop them)"
                 )
-        reduced = self._reduction.reduce(problem) if self.eliminate_torques else None
-        target = problem if reduced is None else reduced
-        x, Z = affine_nullspace(target.equalities.A, target.equalities.lower, self.rcond)
+        x, Z = affine_nullspace(problem.equalities.A, problem.equalities.lower, self.rcond)
+        self._check_hard(problem, x, ["nullspace"], 0, inequalities=False)
         stages = 1
-        for level in target.levels:
+        for level in problem.levels:
             rows = level.equalities
             if not rows.rows or not Z.shape[1]:
                 continue
@@ -84,7 +104,4 @@ class NullspaceSolver(Solver):
             rank = int(np.sum(sigma > self.rcond * sigma[0])) if sigma.size and sigma[0] > 0 else 0
             x = x + Z @ (Vt[:rank].T @ ((U[:, :rank].T @ (b - A @ x)) / sigma[:rank]))
             Z = Z @ Vt[rank:].T
-        if reduced is not None:
-            x = self._reduction.expand(x)
-        self._check_hard(problem, x, ["nullspace"], 0, inequalities=self.inequalities == "raise")
-        return Solution(x, problem.layout, problem, True, ["nullspace"], [stages])
+        return Solution(x, problem.tau(x), problem.layout, problem, True, ["nullspace"], [stages])

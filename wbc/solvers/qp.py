@@ -1,6 +1,8 @@
-"""Dense QP back ends: a persistent ProxQP workspace and qpsolvers for comparison.
+"""Dense QP back ends, each a persistent workspace re-used across control steps.
 
-Every back end solves  min ½ zᵀHz + gᵀz  s.t.  A z = b,  l ≤ C z ≤ u.
+Every back end solves  min ½ zᵀHz + gᵀz  s.t.  lower ≤ K z ≤ upper, where the
+rows marked ``EQUALITY`` in ``sense`` are equalities (lower = upper). ``K`` is
+the stack's own preallocated buffer: the DAQP back end reads it in place.
 """
 
 from __future__ import annotations
@@ -13,11 +15,14 @@ import proxsuite
 
 from ..errors import ParameterError, SolverError
 
+EQUALITY = 5  # DAQP's sense of an equality row (0: an inequality)
+INFINITY = 1e30  # DAQP's "no bound"
+
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _STATUS = {value: name for name, value in proxsuite.proxqp.QPSolverOutput.__members__.items()}
 
 
-@dataclass
+@dataclass(slots=True)
 class QPResult:
     z: np.ndarray
     solved: bool
@@ -25,12 +30,98 @@ class QPResult:
     iterations: int
 
 
+def sense_vector(equalities: np.ndarray) -> np.ndarray:
+    """DAQP's sense array from a boolean mask of equality rows."""
+    return np.where(equalities, EQUALITY, 0).astype(c_int)
+
+
+class DaqpBackend:
+    """DAQP (Arnström et al.), a dual active-set method with an iteration limit and
+    cycling detection: on a degenerate problem it reports a failure instead of
+    looping. One ``daqp.Model`` workspace is set up once per problem size and
+    sense, then ``update``d in place and warm-started from the previous active
+    set every control step; after a failure the next solve starts cold. DAQP
+    eliminates the equality rows itself before the active-set iterations
+    (``eq_reduction`` on: a warm HURON standing solve takes 19 µs instead of 27).
+    Linearly dependent equality rows are accepted when they are consistent
+    (pinned priority levels often are dependent)."""
+
+    def __init__(self, iteration_limit: int = 2000) -> None:
+        import daqp
+
+        self._daqp = daqp
+        self.iteration_limit = iteration_limit
+        self._model = None
+        self._sense: np.ndarray | None = None  # the sense array and shape the workspace was set up for
+        self._shape: tuple = ()
+        self.setups = 0
+        self.updates = 0
+
+    def reset(self) -> None:
+        """Forget the workspace: the next solve sets one up (a new layout)."""
+        self._sense = None
+
+    def solve(self, H, g, K, lower, upper, sense) -> QPResult:
+        m, n = K.shape
+        if not m:
+            return QPResult(np.linalg.solve(H, -g), True, "DAQP_UNCONSTRAINED", 0)
+        fresh = sense is not self._sense or K.shape != self._shape  # callers never modify a sense array
+        if fresh:
+            self._upper, self._lower = np.empty(m), np.empty(m)
+        np.minimum(upper, INFINITY, out=self._upper)  # ±inf bounds as DAQP's own infinity
+        np.maximum(lower, -INFINITY, out=self._lower)
+        if fresh:
+            model = self._daqp.Model()
+            model.settings = {"iter_limit": self.iteration_limit, "eq_reduction": 1}
+            exitflag, _ = model.setup(H, g, K, self._upper, self._lower, sense)
+            self.setups += 1
+            if exitflag < 0:
+                return QPResult(np.zeros(n), False, _status(exitflag), 0)
+            self._model, self._sense, self._shape = model, sense, K.shape
+        else:
+            self._model.update(H, g, K, self._upper, self._lower)
+            self.updates += 1
+        x, _, exitflag, info = self._model.solve()
+        if exitflag < 1:
+            self._sense = None  # start cold next time
+            # z = 0 (the caller's point so far), so that the caller can name the rows it violates
+            return QPResult(np.zeros(n), False, _status(exitflag), info["iterations"])
+        return QPResult(x, True, _status(exitflag), info["iterations"])
+
+
+def _status(exitflag: int) -> str:
+    return _DAQP_STATUS.get(exitflag) or f"DAQP_EXIT_{exitflag}"
+
+
+_DAQP_STATUS = {1: "DAQP_SOLVED", 2: "DAQP_SOFT_SOLVED", -1: "DAQP_INFEASIBLE", -2: "DAQP_CYCLING",
+                -3: "DAQP_UNBOUNDED", -4: "DAQP_ITERATION_LIMIT", -5: "DAQP_NONCONVEX",
+                -6: "DAQP_OVERDETERMINED_INITIAL_SET"}
+
+
+def _split(K, lower, upper, sense):
+    """Equality rows (A, b) and inequality rows (C, l, u), as copies."""
+    eq = sense == EQUALITY
+    return K[eq], lower[eq], K[~eq], lower[~eq], upper[~eq]
+
+
+def _row_norms(M: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(M, axis=1)
+    norms[norms < 1e-12] = 1.0
+    return norms
+
+
 class ProxQPWorkspace:
     """One ProxQP dense workspace, re-used across control steps.
 
     The first solve, or one whose dimensions changed, calls ``init``; every
-    other solve calls ``update`` in place and warm-starts from the previous
-    primal and dual solution (ProxQP's WARM_START_WITH_PREVIOUS_RESULT).
+    other solve calls ``update`` in place (preconditioner kept) and warm-starts
+    from the previous primal and dual solution. ProxQP 0.8 misreports tiny or
+    badly scaled problems as primal infeasible, so rows are normalised and the
+    objective brought to unit scale (no minimiser changes). Warm-started from a
+    distant solution it also reported PRIMAL_INFEASIBLE on feasible problems
+    (HURON standing stacks at random velocities, torques not eliminated: 9 of 300
+    and up to 191 of 300 with larger velocities; a cold start solved all), so a
+    failed warm-started solve is retried once cold before it is reported.
     """
 
     def __init__(self, eps_abs: float = 1e-9, max_iter: int = 1000) -> None:
@@ -42,11 +133,20 @@ class ProxQPWorkspace:
         self._dims: tuple[int, int, int] | None = None
         self.inits = 0
         self.updates = 0
+        self.cold_retries = 0
 
-    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+    def reset(self) -> None:
+        """Forget the workspace: the next solve calls ``init`` (a new layout, a new preconditioner)."""
+        self._dims = None
+
+    def solve(self, H, g, K, lower, upper, sense) -> QPResult:
+        A, b, C, l, u = _split(K, lower, upper, sense)
+        scale = 1.0 / max(float(H.diagonal().max(initial=0.0)), 1e-12)
+        eq_norm, in_norm = _row_norms(A), _row_norms(C)
         dims = (H.shape[0], A.shape[0], C.shape[0])
-        args = (H, g, A if dims[1] else None, b if dims[1] else None, C if dims[2] else None,
-                l if dims[2] else None, u if dims[2] else None)
+        args = (H * scale, g * scale, A / eq_norm[:, None] if dims[1] else None, b / eq_norm if dims[1] else None,
+                C / in_norm[:, None] if dims[2] else None, l / in_norm if dims[2] else None,
+                u / in_norm if dims[2] else None)
         if dims != self._dims:
             qp = proxsuite.proxqp.dense.QP(*dims)
             qp.settings.eps_abs = self.eps_abs
@@ -63,6 +163,11 @@ class ProxQPWorkspace:
             self._qp.update(*args, update_preconditioner=False)
             self._qp.solve()
             self.updates += 1
+            if self._qp.results.info.status != _SOLVED:
+                self.cold_retries += 1
+                self._qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
+                self._qp.solve()
+                self._qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         info = self._qp.results.info
         status = info.status
         return QPResult(self._qp.results.x.copy(), status == _SOLVED, _STATUS.get(status, str(status)), info.iter)
@@ -77,7 +182,11 @@ class QuadprogBackend:
 
         self._solve = quadprog.solve_qp
 
-    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+    def reset(self) -> None:
+        """Nothing persists between solves."""
+
+    def solve(self, H, g, K, lower, upper, sense) -> QPResult:
+        A, b, C, l, u = _split(K, lower, upper, sense)
         n = H.shape[0]
         hi, lo = np.isfinite(u), np.isfinite(l)
         G = np.vstack([A, -C[hi], C[lo]]).T
@@ -91,43 +200,6 @@ class QuadprogBackend:
         return QPResult(z, True, "QUADPROG_SOLVED", -1)
 
 
-class DaqpBackend:
-    """DAQP (Arnström et al.), a dual active-set method with an iteration limit and
-    cycling detection: on a degenerate level it reports a failure instead of
-    looping. Two-sided rows are passed as such; equality rows are marked
-    immutable (DAQP's sense 5); infinite bounds become ±1e30, DAQP's infinity."""
-
-    EQUALITY = 5
-    INFINITY = 1e30
-
-    def __init__(self, iteration_limit: int = 2000) -> None:
-        import daqp
-
-        self._solve = daqp.solve
-        self.iteration_limit = iteration_limit
-
-    def solve(self, H, g, A, b, C, l, u) -> QPResult:
-        n = H.shape[0]
-        M = np.vstack([A, C]) if A.size else C
-        if not M.shape[0]:
-            return QPResult(np.linalg.solve(H, -g), True, "DAQP_UNCONSTRAINED", 0)
-        upper = np.minimum(np.concatenate([b, u]), self.INFINITY)
-        lower = np.maximum(np.concatenate([b, l]), -self.INFINITY)
-        sense = np.zeros(M.shape[0], dtype=c_int)
-        sense[: A.shape[0]] = self.EQUALITY
-        x, _, exitflag, info = self._solve(np.ascontiguousarray(H), np.asarray(g, float), np.ascontiguousarray(M),
-                                           upper, lower, sense, iter_limit=self.iteration_limit)
-        solved = exitflag >= 1
-        # on failure z = 0 (the caller's point so far), so that the caller can name the rows it violates
-        z = np.asarray(x, float) if solved else np.zeros(n)
-        return QPResult(z, solved, _DAQP_STATUS.get(exitflag, f"DAQP_EXIT_{exitflag}"), int(info["iterations"]))
-
-
-_DAQP_STATUS = {1: "DAQP_SOLVED", 2: "DAQP_SOFT_SOLVED", -1: "DAQP_INFEASIBLE", -2: "DAQP_CYCLING",
-                -3: "DAQP_UNBOUNDED", -4: "DAQP_ITERATION_LIMIT", -5: "DAQP_NONCONVEX",
-                -6: "DAQP_OVERDETERMINED_INITIAL_SET"}
-
-
 class QpsolversBackend:
     """Any solver known to ``qpsolvers`` (fresh problem every call, for comparison)."""
 
@@ -138,9 +210,13 @@ class QpsolversBackend:
             raise ParameterError(f"qpsolvers back end {solver!r} is not installed; available: {qpsolvers.available_solvers}")
         self.solver = solver
 
-    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+    def reset(self) -> None:
+        """Nothing persists between solves."""
+
+    def solve(self, H, g, K, lower, upper, sense) -> QPResult:
         import qpsolvers
 
+        A, b, C, l, u = _split(K, lower, upper, sense)
         hi = np.isfinite(u)
         lo = np.isfinite(l)
         G = np.vstack([C[hi], -C[lo]])
@@ -157,11 +233,12 @@ class QpsolversBackend:
 
 
 def make_backend(name: str, eps_abs: float = 1e-9):
-    """``"proxqp"`` (persistent, warm-started), ``"quadprog"``, ``"daqp"`` or any qpsolvers solver name."""
+    """``"daqp"`` (persistent, warm-started), ``"proxqp"`` (persistent, warm-started),
+    ``"quadprog"`` or any qpsolvers solver name."""
+    if name == "daqp":
+        return DaqpBackend()
     if name == "proxqp":
         return ProxQPWorkspace(eps_abs)
     if name == "quadprog":
         return QuadprogBackend()
-    if name == "daqp":
-        return DaqpBackend()
     return QpsolversBackend(name)

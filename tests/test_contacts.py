@@ -1,0 +1,190 @@
+"""Contacts: the sole's wrench cone against its corner pyramids, the wrench formulation against
+the corner formulation, and contacts that come and go (with force ramps)."""
+
+import numpy as np
+import pytest
+
+from conftest import random_state
+from test_solvers import MU, check_physics, corners_can_produce
+from tasks import (ComTask, ForceRegularizationTask, PlanarContact, PointContact, PostureTask, TorqueLimits,
+                   WrenchCone)
+from tasks.wrench_cone import corner_distribution, corner_generator
+from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
+from wbc.errors import FormulationError
+
+
+def _random_wrench(rng):
+    fz = rng.uniform(20, 200)
+    return np.r_[rng.normal(0, 0.5 * fz, 2), fz, rng.normal(0, 0.06 * fz, 2), rng.normal(0, 0.03 * fz)]
+
+
+def test_wrench_cone_is_exactly_the_corner_pyramids(huron, rng):
+    """A wrench meets the 16 cone rows if and only if four corner forces in their pyramids produce it
+    (checked by linear programming), for HURON's off-centre sole. With a minimum corner force the
+    rows are sufficient (every wrench they admit has corner forces of at least f_min)."""
+    contact = PlanarContact(huron, "left", mu=MU)
+    mu = contact.mu_facet
+    cone = WrenchCone(contact)
+    inside = outside = 0
+    for _ in range(300):
+        wrench = _random_wrench(rng)
+        meets = bool(np.all(cone.C @ wrench <= 1e-9))
+        assert meets == corners_can_produce(contact.corners, wrench, mu), wrench
+        inside += meets
+        outside += not meets
+    assert inside > 30 and outside > 30  # both sides of the boundary were tried
+    f_min, admitted = 5.0, 0
+    for _ in range(300):
+        wrench = _random_wrench(rng)
+        if np.all(cone.C @ wrench <= f_min * cone._unit_minimum + 1e-9):
+            admitted += 1
+            assert corners_can_produce(contact.corners, wrench, mu, f_min), wrench
+    assert admitted > 10
+
+
+def test_corner_distribution_reproduces_the_wrench(huron, rng):
+    contact = PlanarContact(huron, "right")
+    G = corner_generator(contact.corners)
+    for _ in range(50):
+        fz = rng.uniform(50, 300)
+        cop = [rng.uniform(-contact.sole.back, contact.sole.front), rng.uniform(-0.05, 0.05) * 0]
+        wrench = np.r_[rng.normal(0, 0.2 * fz, 2), fz, cop[1] * fz, -cop[0] * fz, rng.normal(0, 2.0)]
+        corners = corner_distribution(contact.sole, wrench)
+        assert np.allclose(G @ corners.reshape(-1), wrench, atol=1e-9)
+        assert np.all(corners[:, 2] >= -1e-12)
+
+
+def _stacks(robot, state, wrench: bool, weight=1e-3):
+    """The same standing problem with one wrench per sole or with four point contacts per sole."""
+    if wrench:
+        contacts = [PlanarContact(robot, side, mu=MU) for side in ("left", "right")]
+    else:
+        contacts = [PointContact(robot, f, mu=MU) for side in ("left", "right") for f in robot.corner_frames(side)]
+    stack = Stack(robot, contacts)
+    stack.add_constraint(TorqueLimits())
+    stack.add(ComTask(PD(50.0), state.com + np.array([0.01, 0.005, -0.005])), priority=1)
+    stack.add(PostureTask(PD(10.0), robot.nominal_configuration()[7:]), priority=1, weight=0.1)
+    for contact in contacts:
+        stack.add(ForceRegularizationTask(contact.name), priority=1, weight=weight)
+    return stack, contacts
+
+
+def test_wrench_formulation_equals_corner_formulation(huron_bent, rng):
+    """With the corner formulation's force regularisation (least-norm corner forces), one wrench per
+    sole gives the same accelerations, torques and sole wrenches as four point contacts per sole,
+    on random states, with 18 fewer force variables."""
+    robot = huron_bent
+    state = ModelState(robot)
+    q0 = robot.nominal_configuration()
+    state.update(q0, np.zeros(robot.nv))
+    wrench, soles = _stacks(robot, state, True)
+    corner, points = _stacks(robot, state, False)
+    a, b = WeightedQP(), WeightedQP()
+    feet = np.vstack([state.frame(robot.foot(side).sole_frame).jacobian for side in ("left", "right")])
+    still = np.linalg.svd(feet)[2][12:].T  # velocities that keep both soles still, as in contact
+    for _ in range(10):
+        v = still @ rng.normal(0, 0.3, still.shape[1])
+        state.update(q0, v)
+        x = a.solve(wrench.build(state))
+        y = b.solve(corner.build(state))
+        assert x.x.size + 12 == y.x.size
+        assert np.allclose(x.qdd, y.qdd, atol=1e-5 * (1 + np.abs(y.qdd).max()))
+        assert np.allclose(x.tau, y.tau, atol=1e-4 * (1 + np.abs(y.tau).max()))
+        for k, sole in enumerate(soles):
+            forces = [y.force(p.name) for p in points[4 * k : 4 * k + 4]]
+            total = corner_generator(sole.corners) @ np.concatenate(forces)
+            assert np.allclose(x.force(sole.name), total, atol=1e-4 * (1 + np.abs(total).max()))
+        check_physics(robot, state, soles, x)
+        check_physics(robot, state, points, y)
+
+
+def _standing(robot, state, solver_tasks=True):
+    contacts = [PlanarContact(robot, side, mu=MU) for side in ("left", "right")]
+    stack = Stack(robot, contacts)
+    stack.add_constraint(TorqueLimits())
+    stack.add(ComTask(PD(20.0), state.com.copy()), priority=1)
+    stack.add(PostureTask(PD(5.0), robot.nominal_configuration()[7:]), priority=2, weight=0.1)
+    for contact in contacts:
+        stack.add(ForceRegularizationTask(contact.name), priority=2, weight=1e-4)
+    return stack, contacts
+
+
+def test_a_removed_contact_takes_its_force_and_rows_with_it(huron_bent):
+    """Removing a contact mid-run removes its force block, its rigid-contact and cone rows, its Jᵀf
+    in the dynamics and the tasks on its force; the dynamics balance with the remaining contact.
+    Removing only its motion constraint (the bug that left 182 N on a free foot) is refused."""
+    robot = huron_bent
+    state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
+    stack, (left, right) = _standing(robot, state)
+    solver = HierarchicalQP()
+    both = solver.solve(stack.build(state))
+    assert both.normal_force("left") > 100 and both.normal_force("right") > 100
+    with pytest.raises(FormulationError, match="remove_contact"):
+        stack.remove("contact:left")
+    removed = stack.remove_contact("left")
+    assert set(removed) == {"contact:left", "friction:left", "force_reg:left"}
+    problem = stack.build(state)
+    assert "f:left" not in problem.layout and not any("left" in name for name in problem.hard.names)
+    assert list(problem.contacts) == ["right"]
+    one = solver.solve(problem)
+    check_physics(robot, state, [right], one)
+    stack.add_contact(left)
+    stack.add(ForceRegularizationTask("left"), priority=2, weight=1e-4)
+    again = solver.solve(stack.build(state))
+    check_physics(robot, state, [left, right], again)
+    assert np.allclose(again.tau, both.tau, atol=1e-6)
+
+
+def test_force_ramps_bound_the_normal_force(huron_bent):
+    """Lift-off: the normal-force bound falls linearly to zero over the ramp, the solution keeps
+    under it, then the contact is removed. Touchdown: the bound rises from zero."""
+    robot = huron_bent
+    state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
+    stack, _ = _standing(robot, state)
+    solver = WeightedQP()
+    start = solver.solve(stack.build(state, t=0.0)).normal_force("left")
+    ramp, dt = 0.05, 0.005
+    stack.remove_contact("left", ramp=ramp, from_force=start)
+    assert stack.transitions() == {"left": "lift-off"}
+    forces = []
+    for k in range(20):
+        t = k * dt
+        problem = stack.build(state, t)
+        if "left" not in problem.contacts:
+            break
+        solution = solver.solve(problem)
+        bound = start * max(0.0, 1.0 - t / ramp)
+        assert solution.normal_force("left") <= bound + 1e-6
+        forces.append(solution.normal_force("left"))
+    assert len(forces) == int(round(ramp / dt))
+    assert forces[0] == pytest.approx(start, rel=1e-6) and forces[-1] <= start * dt / ramp + 1e-6
+    assert np.all(np.diff(forces) < 0)
+    assert "left" not in stack.contacts and stack.transitions() == {}
+    with pytest.raises(FormulationError, match="pass the time"):
+        stack.add_contact(PlanarContact(robot, "left", mu=MU), ramp=0.02)
+        stack.build(state)
+    touchdown = [solver.solve(stack.build(state, t)).normal_force("left") for t in np.arange(0.0, 0.03, 0.005)]
+    weight = robot.mass * 9.81
+    assert touchdown[0] <= 1e-6
+    assert all(f <= weight * min(1.0, k * 0.005 / 0.02) + 1e-6 for k, f in enumerate(touchdown))
+    assert touchdown[-1] > 100 and stack.transitions() == {}
+
+
+def test_the_fallback_holds_the_torques_across_a_change_of_contacts(huron_bent, caplog):
+    """on_failure='previous' after a contact was removed: the last torques are held, the accelerations
+    carried over, and the result is in the new layout."""
+    from tasks import AsConstraint
+
+    robot = huron_bent
+    state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
+    stack, _ = _standing(robot, state)
+    solver = HierarchicalQP(on_failure="previous")
+    good = solver.solve(stack.build(state))
+    stack.remove_contact("left")
+    stack.add_constraint(TorqueLimits(limits=0.5, name="weak"))
+    stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), state.q[7:], name="hold")))
+    with caplog.at_level("WARNING", logger="wbc.solvers"):
+        held = solver.solve(stack.build(state))
+    assert not held.ok and "holding the previous solution" in caplog.text
+    assert np.array_equal(held.tau, good.tau) and np.array_equal(held.qdd, good.qdd)
+    assert "f:left" not in held.layout and np.array_equal(held.force("right"), good.force("right"))
