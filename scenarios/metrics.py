@@ -17,9 +17,9 @@
   2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
 * ``qp_fallbacks`` / ``qp_partial_steps``: control steps that held the previous
   solution (the QP failed) / that kept only the levels above a failed one.
-* ``step_time_us``: median wall time per control step of reading the state and
-  sensors, of the controller (of which ``solve``, the QP or projection) and of
-  the simulator's step.
+* ``step_time_us`` / ``step_time_p99_us``: median / 99th percentile wall time
+  per control step of reading the state and sensors, of the controller (of
+  which ``solve``, the QP or projection) and of the simulator's step.
 * ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
   contact points| (a check of the estimator), during the run.
 
@@ -60,12 +60,15 @@ def chattering_index(tau: np.ndarray) -> float:
     return float(np.sqrt(np.mean(second**2)) / scale) if scale > 0 else 0.0
 
 
-def _step_times(times: np.ndarray) -> dict:
-    """Median wall time per control step [µs] of each part of the loop."""
+STEP_PARTS = ("read_sensors", "controller", "solve", "sim_step")
+
+
+def _step_times(times: np.ndarray, q: float = 50.0) -> dict:
+    """Wall time per control step [µs] of each part of the loop, at percentile q (50: the median)."""
     if not times.size:
         return {}
-    medians = np.median(times.reshape(-1, 4), axis=0)
-    return {name: round(float(value), 1) for name, value in zip(("read_sensors", "controller", "solve", "sim_step"), medians)}
+    values = np.percentile(times.reshape(-1, 4), q, axis=0)
+    return {name: round(float(value), 1) for name, value in zip(STEP_PARTS, values)}
 
 
 def _edge_time(log: dict) -> float:
@@ -115,4 +118,5 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "wall_seconds": float(wall),
         "real_time_factor": float(sim_seconds / wall) if wall > 0 else None,
         "step_time_us": _step_times(log["time_us"]),
+        "step_time_p99_us": _step_times(log["time_us"], 99.0),
     }

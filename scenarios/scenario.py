@@ -212,7 +212,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["fz"].append(info.fz_filtered)
         log["push"].append(float(any(p.active(t) for p in scenario.pushes)))
         solution = info.solution
-        log["violation"].append(max([0.0] + [a for _, a in solution.violations(1e-6)]) if solution else 0.0)
+        log["violation"].append(solution.problem.max_violation(solution.x) if solution else 0.0)
         log["qp_ok"].append(float(solution.ok) if solution else 1.0)
         log["qp_partial"].append(float(solution is not None and solution.unsolved_priority is not None))
         log["time_us"].append((1e6 * (t1 - t0), 1e6 * (t2 - t1), 1e6 * solution.solve_time if solution else 0.0,

@@ -7,16 +7,20 @@ The momentum is about the CoM, world axes, linear part first: h = [L, H].
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
 
+from wbc.errors import FormulationError
 from wbc.expression import RowBlock
 from wbc.feedback import FeedbackLaw
 from wbc.state import ModelState
 from wbc.task import Task
 
 from ._select import MOMENTUM, as_index, component_rows, vector
+
+_MOMENTUM_INDEX = {name: i for i, name in enumerate(MOMENTUM)}
 
 
 class CentroidalMomentumTask(Task):
@@ -38,7 +42,11 @@ class CentroidalMomentumTask(Task):
         """Desired momentum rate: 6 values [L̇, Ḣ], or a dict {component: value}."""
         if isinstance(rate, dict):
             for key, value in rate.items():
-                self.target[component_rows([key], MOMENTUM, self.name)[0]] = float(value)
+                index = _MOMENTUM_INDEX.get(key)
+                value = float(value)
+                if index is None or not math.isfinite(value):
+                    raise FormulationError(f"{self.name} target: {key!r}: {value} (components: {MOMENTUM}, finite values)")
+                self.target[index] = value
         else:
             self.target = vector(rate, 6, f"{self.name} target")
 
@@ -68,12 +76,17 @@ class LinearMomentumTask(CentroidalMomentumTask):
         self.position = vector(position, 3, f"{self.name} reference")
         self.velocity = vector(velocity, 3, f"{self.name} reference velocity")
         self.acceleration = vector(acceleration, 3, f"{self.name} reference acceleration")
+        self._at: tuple = ()  # the state and step c̈_des was last computed at
 
     def com_acceleration(self, state: ModelState) -> np.ndarray:
-        """Desired CoM acceleration c̈_des (3,)."""
+        """Desired CoM acceleration c̈_des (3,), computed once per state update."""
+        if self._at == (state, state.step):
+            return self._acceleration
         error = state.com - self.position
         rate = state.com_velocity - self.velocity
-        return self.acceleration + self.law(error, rate)
+        self._acceleration = self.acceleration + self.law(error, rate)
+        self._at = (state, state.step)
+        return self._acceleration
 
     def desired_rate(self, state: ModelState) -> np.ndarray:
         rate = np.zeros(6)

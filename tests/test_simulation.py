@@ -20,8 +20,12 @@ def huron_sim():
     sim.close()
 
 
-def test_state_bridge_round_trips(huron_sim, rng):
-    robot, sim = huron_sim
+@pytest.mark.parametrize("name", ["huron", "talos_legs"])
+def test_state_bridge_round_trips(name, rng):
+    """Pinocchio state → pybullet → Pinocchio state, exactly; Talos's base inertial frame is off the
+    link origin and rotated."""
+    robot = robots.load(name)
+    sim = PybulletSim(robot)
     for _ in range(5):
         q = robot.nominal_configuration()
         q[:3] += rng.normal(0, 0.05, 3)
@@ -32,22 +36,7 @@ def test_state_bridge_round_trips(huron_sim, rng):
         q_back, v_back = sim.state()
         assert np.allclose(pin.difference(robot.model, q, q_back), 0.0, atol=1e-9)
         assert np.allclose(v_back, v, atol=1e-9)
-
-
-def test_bridge_conversions_invert_each_other(huron_sim, rng):
-    """The conversion functions alone, with a base inertial frame off the link origin."""
-    from wbc.sim.bridge import base_link_pose, from_pinocchio, to_pinocchio
-
-    robot, sim = huron_sim
-    q = robot.nominal_configuration()
-    q[3:7] = pin.Quaternion(pin.exp3(rng.normal(0, 0.4, 3))).coeffs()
-    v = rng.normal(0, 0.5, robot.nv)
-    s = from_pinocchio(q, v, *sim.inertial)
-    position, rotation = base_link_pose(s["com_position"], s["com_xyzw"], *sim.inertial)
-    q2, v2 = to_pinocchio(position, rotation, s["linear_velocity"], s["angular_velocity"], sim.inertial[0],
-                          s["joint_positions"], s["joint_velocities"])
-    assert np.allclose(pin.difference(robot.model, q, q2), 0.0, atol=1e-12)
-    assert np.allclose(v, v2, atol=1e-12)
+    sim.close()
 
 
 def test_cop_from_sensors_matches_contact_points(huron_sim):

@@ -133,16 +133,20 @@ def _random_stack(robot, rng, levels):
     return stack, state
 
 
-def test_lower_levels_never_change_higher_residuals(huron_bent, rng):
+@pytest.mark.parametrize("shortcut", [False, True], ids=["every-level", "shortcut"])
+def test_lower_levels_never_change_higher_residuals(huron_bent, rng, shortcut):
+    """Random stacks: a level's residual with all lower levels present equals its residual alone
+    (solving every level). With the shortcut, a level whose targets can all be met is pinned at
+    them, so its residual is never larger than alone (alone it carries the ε-regularisation's bias)."""
     huron = huron_bent
-    """Random stacks: a level's residual with all lower levels present equals its residual alone."""
     for trial in range(6):
         levels = int(rng.integers(2, 5))
         stack, state = _random_stack(huron, rng, levels)
         q, v = random_state(huron, rng, v_scale=0.3)
         state.update(huron.nominal_configuration(), v)
-        full = HierarchicalQP().solve(stack.build(state))
-        residuals = full.residuals()
+        solver = HierarchicalQP(shortcut=shortcut)
+        for _ in range(2):  # the second solve may take the shortcut on the first
+            residuals = solver.solve(stack.build(state)).residuals()
         tasks = stack.tasks
         for k in range(1, levels):
             partial = Stack(huron, list(stack.contacts.values()))
@@ -150,10 +154,26 @@ def test_lower_levels_never_change_higher_residuals(huron_bent, rng):
             for task, priority, weight in tasks:
                 if priority <= k:
                     partial.add(task, priority, weight)
-            alone = HierarchicalQP().solve(partial.build(state)).residuals()
+            alone = HierarchicalQP(shortcut=False).solve(partial.build(state)).residuals()
             for task, priority, _ in tasks:
                 if priority <= k:
-                    assert residuals[task.name] == pytest.approx(alone[task.name], abs=1e-6, rel=1e-6), (trial, task.name)
+                    if shortcut:
+                        assert residuals[task.name] <= alone[task.name] * (1 + 1e-6) + 1e-6, (trial, task.name)
+                    else:
+                        assert residuals[task.name] == pytest.approx(alone[task.name], abs=1e-6, rel=1e-6), (trial, task.name)
+
+
+def test_the_shortcut_gives_the_cascade_solution(huron_bent):
+    """Standing stack whose priority 1 meets its targets: the shortcut skips that level's QP
+    (status 'met') and returns the same solution as solving every level, to the ε bias."""
+    stack, state, contacts = standing_stack(huron_bent)
+    full, short = HierarchicalQP(shortcut=False), HierarchicalQP()
+    for _ in range(3):
+        a, b = full.solve(stack.build(state)), short.solve(stack.build(state))
+    assert b.status[0] == "met" and a.status[0] != "met"
+    assert np.allclose(a.qdd, b.qdd, atol=1e-3) and np.allclose(a.tau, b.tau, atol=1e-2)
+    assert b.residuals()["com"] <= a.residuals()["com"] + 1e-9
+    check_physics(huron_bent, state, contacts, b)
 
 
 def test_nullspace_and_cascade_agree_on_equality_only_stacks(huron, rng):

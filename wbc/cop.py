@@ -41,24 +41,25 @@ def cop_from_wrenches(positions: Sequence[np.ndarray], forces: Sequence[np.ndarr
     return np.array([mx / fz_total, my / fz_total, ground_height])
 
 
-def cop_from_points(points: np.ndarray, normal_forces: np.ndarray) -> np.ndarray:
+def cop_from_points(points, normal_forces) -> np.ndarray:
     """CoP of point contacts: the normal-force-weighted mean of their positions."""
-    total = float(np.sum(normal_forces))
+    total = float(sum(normal_forces))
     if total <= 0:
         raise StateError("no normal force at the contact points: no centre of pressure")
-    return (np.asarray(points) * np.asarray(normal_forces)[:, None]).sum(axis=0) / total
+    return np.asarray(normal_forces, float) @ np.asarray(points, float) / total
 
 
-def ground_wrench(sensor_position: np.ndarray, force: np.ndarray, torque: np.ndarray, foot_mass: float,
-                  foot_com: np.ndarray, gravity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def ground_wrench(sensor_position, force, torque, foot_mass: float, foot_com, gravity) -> tuple[np.ndarray, np.ndarray]:
     """The ground's wrench on a foot, about the sensor, from an ankle sensor reading.
 
     The sensor sits above the foot, so it reads the ground wrench plus the
     foot's weight (quasi-static: the feet do not accelerate while standing);
-    the weight, m g at the foot's CoM, is removed.
+    the weight, m g at the foot's CoM, is removed. 3-vectors of any kind.
     """
-    weight = foot_mass * np.asarray(gravity)
-    return force - weight, torque - cross(np.asarray(foot_com) - sensor_position, weight)
+    weight = [foot_mass * g for g in gravity]
+    arm = [c - p for c, p in zip(foot_com, sensor_position)]
+    return (np.array([f - w for f, w in zip(force, weight)]),
+            np.asarray(torque, float) - cross(arm, weight))
 
 
 def cop_from_sensors(sensors: dict, foot_inertia: dict, gravity=(0.0, 0.0, -9.81), compensate: bool = True,
@@ -73,7 +74,7 @@ def cop_from_sensors(sensors: dict, foot_inertia: dict, gravity=(0.0, 0.0, -9.81
         force, torque = reading.force, reading.torque
         if compensate:
             mass, com = foot_inertia[side]
-            force, torque = ground_wrench(reading.position, force, torque, mass, com, np.asarray(gravity))
+            force, torque = ground_wrench(reading.position, force, torque, mass, com, gravity)
         positions.append(reading.position)
         forces.append(force)
         torques.append(torque)

@@ -40,6 +40,7 @@ in the thesis (hip strategy).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -278,9 +279,14 @@ class StandingPushRecovery:
             value = max(value, 0.0) if g.one_sided else value
         if g.trunk == "posture_momentum":
             return value + self.posture_momentum()
-        base = s.frame(self.base_frame)
-        pitch = float(np.arctan2(base.rotation[0, 2], base.rotation[2, 2]))
-        return value - g.trunk_kp * pitch - g.trunk_kd * float(base.velocity[4])
+        if self.robot.floating_base:  # the free flyer's placement and twist, without a frame query
+            R = s.data.oMi[1].rotation
+            omega_y = float(R[1] @ s.v[3:6])
+        else:
+            base = s.frame(self.base_frame)
+            R, omega_y = base.rotation, float(base.velocity[4])
+        pitch = math.atan2(R[0, 2], R[2, 2])
+        return value - g.trunk_kp * pitch - g.trunk_kd * omega_y
 
     def posture_momentum(self) -> float:
         """Ḣ_y that the posture law's joint accelerations φ_N would produce, A_H,y q̈ + Ȧ_H,y q̇.

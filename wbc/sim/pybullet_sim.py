@@ -22,8 +22,7 @@ from robots import Robot
 from robots.urdf_tools import strip_massless_fixed_links
 
 from ..errors import ParameterError, StateError
-from ..vec3 import cross
-from .bridge import base_link_pose, from_pinocchio, quaternion_matrix, to_pinocchio
+from .bridge import from_pinocchio, quaternion_matrix
 
 
 @dataclass(frozen=True)
@@ -125,6 +124,11 @@ class PybulletSim:
             raise StateError(f"pybullet model lacks joints {missing}")
         self.joint_ids = [joints[j] for j in robot.joint_names]
         self.inertial = p.getDynamicsInfo(self.body, -1, physicsClientId=c)[3:5]
+        # the link frame's orientation in the inertial frame, x y z w: world_link = world_inertial * it
+        ix, iy, iz, iw = self.inertial[1]
+        self._link_in_inertial = (-ix, -iy, -iz, iw)
+        self._q = np.zeros(robot.nq)
+        self._v = np.zeros(robot.nv)
         for link in [-1] + list(range(p.getNumJoints(self.body, physicsClientId=c))):
             p.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
         p.changeDynamics(self.plane, -1, lateralFriction=mu, physicsClientId=c)
@@ -139,6 +143,7 @@ class PybulletSim:
         p.setJointMotorControlArray(self.body, self.joint_ids, p.VELOCITY_CONTROL,
                                     forces=[0.0] * len(self.joint_ids), physicsClientId=c)
         self._foot_ids = set(self.feet.values())
+        self._foot_links = list(self.feet.values())
         self.min_height = 0.0
         self.hip_height = hip_height(robot)
 
@@ -177,15 +182,35 @@ class PybulletSim:
         self.min_height = 0.6 * float(q[2])
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """Pinocchio (q, v) of the simulated robot."""
+        """Pinocchio (q, v) of the simulated robot (new arrays).
+
+        The same conversion as :func:`~.bridge.to_pinocchio`, on floats: the base
+        link pose from pybullet's inertial-frame pose, its world twist moved to the
+        link origin and expressed in the link frame.
+        """
         p, c = self.p, self.client
-        com_pos, com_quat = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
-        lin, ang = p.getBaseVelocity(self.body, physicsClientId=c)
-        position, rotation = base_link_pose(com_pos, com_quat, *self.inertial)
+        com_position, com_orientation = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
+        (vx, vy, vz), omega = p.getBaseVelocity(self.body, physicsClientId=c)
+        ax, ay, az, aw = com_orientation
+        bx, by, bz, bw = self._link_in_inertial
+        xyzw = (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+        r = p.getMatrixFromQuaternion(xyzw)  # the link's rotation, row-major
+        px, py, pz = self.inertial[0]  # the inertial origin in the link frame
+        ox, oy, oz = (r[0] * px + r[1] * py + r[2] * pz, r[3] * px + r[4] * py + r[5] * pz,
+                      r[6] * px + r[7] * py + r[8] * pz)  # link origin → inertial origin, world axes
+        position = (com_position[0] - ox, com_position[1] - oy, com_position[2] - oz)
+        wx, wy, wz = omega
+        lx, ly, lz = vx - (wy * oz - wz * oy), vy - (wz * ox - wx * oz), vz - (wx * oy - wy * ox)
+        q, v = self._q, self._v
+        q[:3] = position
+        q[3:7] = xyzw
+        v[:6] = (r[0] * lx + r[3] * ly + r[6] * lz, r[1] * lx + r[4] * ly + r[7] * lz, r[2] * lx + r[5] * ly + r[8] * lz,
+                 r[0] * wx + r[3] * wy + r[6] * wz, r[1] * wx + r[4] * wy + r[7] * wz, r[2] * wx + r[5] * wy + r[8] * wz)
         states = p.getJointStates(self.body, self.joint_ids, physicsClientId=c)
-        qj = np.array([s[0] for s in states])
-        vj = np.array([s[1] for s in states])
-        return to_pinocchio(position, rotation, lin, ang, self.inertial[0], qj, vj)
+        q[7:] = [s[0] for s in states]
+        v[6:] = [s[1] for s in states]
+        return q.copy(), v.copy()
 
     def step(self, tau: np.ndarray, pushes: tuple[Push, ...] = ()) -> None:
         """Apply joint torques (and any active push) for one time step."""
@@ -229,19 +254,24 @@ class PybulletSim:
     def _read_feet(self) -> tuple[dict[str, SensorWrench], dict[str, tuple[float, np.ndarray]]]:
         """The ankle sensors and each foot's (mass, world CoM), from one batched query each."""
         p, c = self.p, self.client
-        links = list(self.feet.values())
+        links = self._foot_links
         joints = p.getJointStates(self.body, links, physicsClientId=c)
         states = p.getLinkStates(self.body, links, computeForwardKinematics=True, physicsClientId=c)
         sensors, inertia = {}, {}
         for side, joint, state in zip(self.feet, joints, states):
-            reaction = joint[2]
             # pybullet reports the wrench of the parent on the child (the foot) about the
             # child's centre of mass, in its principal-axes (inertial) frame. The sensor
             # reads the opposite, the foot's action on the leg, about the joint.
-            R_com = quaternion_matrix(state[1])
-            com, origin = np.asarray(state[0]), np.asarray(state[4])
-            force = -R_com @ reaction[:3]
-            torque = -R_com @ reaction[3:] + cross(com - origin, force)
+            fx, fy, fz, tx, ty, tz = joint[2]
+            r = p.getMatrixFromQuaternion(state[1])  # inertial frame → world, row-major
+            com, origin = state[0], state[4]
+            force = (-(r[0] * fx + r[1] * fy + r[2] * fz), -(r[3] * fx + r[4] * fy + r[5] * fz),
+                     -(r[6] * fx + r[7] * fy + r[8] * fz))
+            ax, ay, az = com[0] - origin[0], com[1] - origin[1], com[2] - origin[2]
+            torque = np.array([-(r[0] * tx + r[1] * ty + r[2] * tz) + ay * force[2] - az * force[1],
+                               -(r[3] * tx + r[4] * ty + r[5] * tz) + az * force[0] - ax * force[2],
+                               -(r[6] * tx + r[7] * ty + r[8] * tz) + ax * force[1] - ay * force[0]])
+            force = np.array(force)
             if self.ft_noise[0] > 0:
                 force = force + self.rng.normal(0.0, self.ft_noise[0], 3)
             if self.ft_noise[1] > 0:
@@ -255,10 +285,10 @@ class PybulletSim:
         state = self.p.getLinkState(self.body, self.feet[side], physicsClientId=self.client)
         return self._foot_mass[side], np.asarray(state[0])
 
-    def contact_points(self) -> list[tuple[int, np.ndarray, float]]:
+    def contact_points(self) -> list[tuple[int, tuple[float, float, float], float]]:
         """(link, world position on the ground, normal force) of every robot–ground contact."""
         points = self.p.getContactPoints(self.body, self.plane, physicsClientId=self.client)
-        return [(cp[3], np.asarray(cp[6]), cp[9]) for cp in points]
+        return [(cp[3], cp[6], cp[9]) for cp in points]
 
     def measure(self) -> tuple[np.ndarray, float]:
         """CoP and total normal force from the ankle F/T sensors (foot weight removed)."""
@@ -271,9 +301,10 @@ class PybulletSim:
         from ..cop import cop_from_points
 
         points = self.contact_points()
-        if not points or sum(f for _, _, f in points) <= 0:
+        forces = [f for _, _, f in points]
+        if not points or sum(forces) <= 0:
             return np.full(3, np.nan)
-        return cop_from_points(np.array([p for _, p, _ in points]), np.array([f for _, _, f in points]))
+        return cop_from_points([p for _, p, _ in points], forces)
 
     def fallen(self, q: np.ndarray, cop: np.ndarray | None = None, max_tilt: float = 0.6) -> str | None:
         """Why the robot counts as fallen, or None: base tilt [rad], base height below

@@ -104,19 +104,33 @@ class HierarchicalQP(Solver):
     0.1.14, which has no iteration limit, looped for ever once (after a 144 N
     push on HURON); both stay selectable.
 
+    A level that can meet all its targets (the usual case of a momentum level
+    with freedom to spare) needs no QP of its own: its optimal task values are
+    then exactly its targets, the only optimum there is. With ``shortcut`` on,
+    a level that met every target (to ``met_tolerance``, relative) at the last
+    step has its targets pinned directly and the next level is solved at once;
+    if that QP is infeasible (the targets cannot all be met any more) the level
+    is solved as usual and ``shortcut_misses`` counts it. Strict priorities are
+    kept either way; the status of a level skipped so reads ``"met"``.
+
     Args:
         backend: ``"daqp"``, ``"quadprog"``, ``"proxqp"`` or a qpsolvers solver name.
         regularization: ε, relative to each level objective's scale.
         eps_abs: back-end accuracy (ProxQP).
         on_failure, tolerance, verify: see :class:`~wbc.solvers.base.Solver`.
+        shortcut, met_tolerance: see above.
     """
 
     def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-9,
-                 on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
+                 on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False,
+                 shortcut: bool = True, met_tolerance: float = 1e-3) -> None:
         super().__init__(on_failure, tolerance, verify)
         self.backend = backend
         self.regularization = regularization
         self.eps_abs = eps_abs
+        self.shortcut = shortcut
+        self.met_tolerance = met_tolerance
+        self.shortcut_misses = 0
         self._backends: list = []
         self._version: int | None = None
 
@@ -146,6 +160,7 @@ class HierarchicalQP(Solver):
             self._ends.append(start + lvl.equalities.rows + lvl.inequalities.rows)
         self._senses = [sense_vector(equality[:end]) for end in self._ends]
         self._objectives = [_Objective(lvl.equalities, n) for lvl in stages]
+        self._met = [False] * len(stages)
 
     def _solve(self, problem: Problem) -> Solution:
         stages = [lvl for lvl in problem.levels if lvl.equalities.rows or lvl.inequalities.rows]
@@ -157,39 +172,76 @@ class HierarchicalQP(Solver):
             self._lower[: hard.rows] = hard.lower
             self._upper[: hard.rows] = hard.upper
         x, status, iterations, unsolved = None, [], [], None
-        for k, level in enumerate(stages):
-            end = self._ends[k]
-            if k == 0:
-                K, lower, upper = hard.A, hard.lower, hard.upper
-            else:
-                K, lower, upper = self._K[:end], self._lower[:end], self._upper[:end]
-            H, g = self._objectives[k].compute(self.regularization, x)
-            soft = level.inequalities
-            sense = self._senses[k]
-            if soft.rows:
-                H, g, K, lower, upper, sense = _with_slacks(H, g, K, lower, upper, sense, soft)
-            result = self._level(k).solve(H, g, K, lower, upper, sense)
-            status.append(result.status)
-            iterations.append(result.iterations)
-            candidate = result.z[: problem.n]
-            if not result.solved or not math.isfinite(candidate @ candidate):
+        k, last = 0, len(stages) - 1
+        while k <= last:
+            level = stages[k]
+            if self.shortcut and k < last and self._met[k]:
+                # Last step this level met every target: pin them and go straight to the next level.
+                self._pin(level, None, None, self._ends[k])
+                result = self._qp(problem, k + 1, stages[k + 1], x)
+                if result is not None:
+                    x = result.z[: problem.n]
+                    status += ["met", result.status]
+                    iterations += [0, result.iterations]
+                    self._after(stages, k + 1, x, result)
+                    k += 2
+                    continue
+                self.shortcut_misses += 1
+                self._met[k] = False
+            result = self._qp(problem, k, level, x)
+            if result is None:
+                status.append(self._status)
+                iterations.append(self._iterations)
                 if k == 0:
                     self._raise_failure(problem, status, level.priority)
                 log.warning("priority %s unsolved [%s]: keeping the levels above", level.priority, ",".join(status))
                 unsolved = level.priority
                 break
-            x = candidate
-            if k + 1 < len(stages):
-                self._pin(level, x, result.z[problem.n:], self._ends[k])
+            x = result.z[: problem.n]
+            status.append(result.status)
+            iterations.append(result.iterations)
+            self._after(stages, k, x, result)
+            k += 1
         return Solution(x, problem.tau(x), problem.layout, problem, True, status, iterations, unsolved_priority=unsolved)
 
-    def _pin(self, level: Level, x: np.ndarray, slacks: np.ndarray, start: int) -> None:
-        """Append level's optimum to the rows of the levels below: its task values as equalities,
-        its soft rows shifted by their slacks."""
+    def _qp(self, problem: Problem, k: int, level: Level, x_prev: np.ndarray | None):
+        """Level k's QP over the hard rows and the pinned rows of the levels above; None if it failed."""
+        end = self._ends[k]
+        if k == 0:
+            K, lower, upper = problem.hard.A, problem.hard.lower, problem.hard.upper
+        else:
+            K, lower, upper = self._K[:end], self._lower[:end], self._upper[:end]
+        H, g = self._objectives[k].compute(self.regularization, x_prev)
+        soft, sense = level.inequalities, self._senses[k]
+        if soft.rows:
+            H, g, K, lower, upper, sense = _with_slacks(H, g, K, lower, upper, sense, soft)
+        result = self._level(k).solve(H, g, K, lower, upper, sense)
+        z = result.z[: problem.n]
+        if not result.solved or not math.isfinite(z @ z):
+            self._status, self._iterations = result.status, result.iterations
+            return None
+        return result
+
+    def _after(self, stages: list[Level], k: int, x: np.ndarray, result) -> None:
+        """Pin level k's optimum for the levels below, and note whether it met every target."""
+        level = stages[k]
+        if k + 1 < len(stages):
+            self._pin(level, x, result.z[x.size:], self._ends[k])
+        if self.shortcut and not level.inequalities.rows:
+            eq = level.equalities
+            miss = np.abs(eq.A @ x - eq.lower).max(initial=0.0)
+            self._met[k] = bool(miss <= self.met_tolerance * (1.0 + np.abs(eq.lower).max(initial=0.0)))
+
+    def _pin(self, level: Level, x: np.ndarray | None, slacks: np.ndarray | None, start: int) -> None:
+        """Append level's optimum to the rows of the levels below: its task values as equalities
+        (its targets when x is None), its soft rows shifted by their slacks."""
         eq, soft = level.equalities, level.inequalities
         stop = start + eq.rows
         self._K[start:stop] = eq.A
-        np.matmul(eq.A, x, out=self._lower[start:stop])
+        if x is None:
+            self._lower[start:stop] = eq.lower
+        else:
+            np.matmul(eq.A, x, out=self._lower[start:stop])
         self._upper[start:stop] = self._lower[start:stop]
         if soft.rows:
             end = stop + soft.rows
