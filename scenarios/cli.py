@@ -14,7 +14,18 @@ from .scenario import CONTROLLERS
 def _bench(args) -> int:
     from .bench import format_report, run_benchmark
 
-    report = run_benchmark(args.steps, args.solver, args.backend)
+    if args.export_problem:
+        import robots
+
+        from .peers import export_problem
+        from .stacks import double_support
+
+        path = export_problem(double_support(robots.load("huron", bent_knees=True)), args.export_problem)
+        print(f"problem written to {path} (for ../shared/peers/tsid_bench.py and placo_bench.py: PEER_CFG={path})")
+        return 0
+    if args.steps < args.rounds:
+        raise ParameterError(f"--steps {args.steps} must be at least --rounds {args.rounds}")
+    report = run_benchmark(args.steps, args.backend, args.peer, args.rounds)
     print(json.dumps(report, indent=2) if args.json else format_report(report))
     return 0
 
@@ -110,10 +121,15 @@ def _run(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wbc", description="Whole-body QP control: scenarios, demo, benchmark")
     sub = parser.add_subparsers(dest="command", required=True)
-    bench = sub.add_parser("bench", help="time one control step (state update + build + solve)")
-    bench.add_argument("--steps", type=int, default=3000)
-    bench.add_argument("--solver", choices=["weighted", "cascade"], default="weighted")
-    bench.add_argument("--backend", default=None, help="proxqp, daqp, quadprog or a qpsolvers solver")
+    bench = sub.add_parser("bench", help="time one control step (state update + build + solve) of the weighted "
+                                          "QP and of 2- and 3-level cascades, interleaved")
+    bench.add_argument("--steps", type=int, default=3000, help="timed steps per configuration")
+    bench.add_argument("--rounds", type=int, default=6, help="interleaved slices per configuration")
+    bench.add_argument("--backend", default=None, help="daqp (default), proxqp, quadprog or a qpsolvers solver")
+    bench.add_argument("--peer", choices=["placo"], default=None,
+                       help="also run PlaCo's DynamicsSolver on the same problem, interleaved in the same process")
+    bench.add_argument("--export-problem", metavar="FILE", default=None,
+                       help="write the problem as JSON for the peers in ../shared/peers (TSID, PlaCo) and exit")
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
     bench.set_defaults(func=_bench)
     sub.add_parser("list", help="the known scenarios").set_defaults(func=_list)

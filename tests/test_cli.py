@@ -45,10 +45,29 @@ def test_run_selects_the_controller_and_its_period(tmp_path, capsys):
     assert "joint-space LQR: recovered" in capsys.readouterr().out
 
 
-def test_bench_prints_json(capsys):
-    assert main(["bench", "--steps", "50", "--json"]) == 0
+def test_bench_prints_json_with_every_configuration_and_placo(capsys):
+    assert main(["bench", "--steps", "60", "--rounds", "3", "--peer", "placo", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
-    assert report["step"]["median_us"] > 0 and report["step"]["p99_us"] >= report["step"]["median_us"]
+    configs = report["configs"]
+    assert set(configs) == {"weighted", "cascade-2", "cascade-3", "cascade-2-every-level", "cascade-3-every-level",
+                            "placo"}
+    for entry in configs.values():
+        assert entry["step"]["median_us"] > 0 and entry["step"]["p99_us"] >= entry["step"]["median_us"]
+    assert configs["weighted"]["decision_variables"] == 30 and configs["cascade-3"]["levels"] == 3
+    assert report["ratio_to_weighted"]["placo"] > 0
+
+
+def test_bench_exports_the_problem_for_the_peers(tmp_path, capsys):
+    path = tmp_path / "problem.json"
+    assert main(["bench", "--export-problem", str(path)]) == 0
+    problem = json.loads(path.read_text())
+    for key in ("urdf", "q", "joint_names", "com", "effort_limit", "sole_frames", "corner_frames", "sole_corners_local",
+                "mu", "mu_facet", "com_kp", "com_kd", "posture_kp", "posture_kd", "posture_weight", "mass"):
+        assert key in problem
+    assert len(problem["q"]) == 19 and problem["mu_facet"] == pytest.approx(0.9 / np.sqrt(2))
+    assert problem["com_kd"] == pytest.approx(2 * np.sqrt(40.0)) and len(problem["corner_frames"]["left"]) == 4
+    assert main(["bench", "--steps", "2", "--rounds", "3"]) == 2
+    assert "--steps 2 must be at least --rounds 3" in capsys.readouterr().err
 
 
 def test_unknown_scenario_is_a_clear_error(capsys):
