@@ -85,6 +85,10 @@ class Problem:
             ``levels`` splits them by priority.
         T, t: the torque map τ = T x + t (None for a kinematic stack).
         contacts: the contacts of this layout, by name.
+        metric: the quadratic form (n x n) that regularisations of x use: the identity on
+            ``qdd`` and, on each contact's block, the norm of its point forces (for a sole,
+            its least-norm corner forces), so that ‖x‖ means the same whether a sole is
+            one wrench or four corner forces.
         state: the state the rows were last written at.
         version: a number of its own per compiled layout (solvers key their buffers by it).
     """
@@ -102,6 +106,11 @@ class Problem:
         self.T = T
         self.t: np.ndarray | None = None
         self.contacts = contacts
+        self.metric = np.eye(layout.size)
+        for contact in contacts.values():
+            cols = layout.slice(contact.block)
+            P = contact.force_components()
+            self.metric[cols, cols] = P.T @ P
         self.state: "ModelState | None" = None
         self.version = version
 

@@ -43,32 +43,36 @@ from .qp import make_backend, sense_vector
 
 
 class _Objective:
-    """½‖A x − b‖²_W + ½ ε s ‖x − x_prev‖² as (H, g) in preallocated arrays (s: the largest
-    diagonal entry of AᵀWA, so that ε is relative)."""
+    """½‖A x − b‖²_W + ½ ε s ‖x − x_prev‖²_R as (H, g) in preallocated arrays: s the largest
+    diagonal entry of AᵀWA, so that ε is relative, and R the problem's metric (the identity on
+    q̈, a sole's least-norm corner forces on its wrench)."""
 
-    def __init__(self, rows: Rows, n: int) -> None:
+    def __init__(self, rows: Rows, metric: np.ndarray) -> None:
+        n = metric.shape[0]
         self.rows = rows
+        self.metric = metric
         self.minus_w = -rows.weights[:, None]  # the layout's weights are fixed
         self.WA = np.empty((rows.rows, n))
         self.H = np.empty((n, n))
         self.g = np.empty(n)
+        self.scaled = np.empty((n, n))
         self.diagonal = self.H.reshape(-1)[:: n + 1]
 
     def compute(self, eps: float, x_prev: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         A = self.rows.A
         if not A.shape[0]:
-            self.H[:] = 0.0
-            self.g[:] = 0.0
-            self.diagonal[:] = eps
+            np.multiply(self.metric, eps, out=self.H)
+            self.g[:] = 0.0 if x_prev is None else -self.H @ x_prev
             return self.H, self.g
         np.multiply(A, self.minus_w, out=self.WA)  # −W A
         np.matmul(self.WA.T, self.rows.lower, out=self.g)  # −Aᵀ W b
         np.matmul(A.T, self.WA, out=self.H)  # −Aᵀ W A
+        reg = -eps * max(-self.diagonal.min(), 1e-12)
+        np.multiply(self.metric, reg, out=self.scaled)
+        np.add(self.H, self.scaled, out=self.H)  # −(AᵀWA + ε s R)
         np.negative(self.H, out=self.H)
-        reg = eps * max(self.diagonal.max(), 1e-12)
-        self.diagonal += reg
         if x_prev is not None:
-            self.g -= reg * x_prev
+            self.g += self.scaled @ x_prev
         return self.H, self.g
 
 
@@ -159,7 +163,7 @@ class HierarchicalQP(Solver):
             equality[start : start + lvl.equalities.rows] = True
             self._ends.append(start + lvl.equalities.rows + lvl.inequalities.rows)
         self._senses = [sense_vector(equality[:end]) for end in self._ends]
-        self._objectives = [_Objective(lvl.equalities, n) for lvl in stages]
+        self._objectives = [_Objective(lvl.equalities, problem.metric) for lvl in stages]
         self._met = [False] * len(stages)
 
     def _solve(self, problem: Problem) -> Solution:
@@ -278,7 +282,7 @@ class WeightedQP(HierarchicalQP):
     def _solve(self, problem: Problem) -> Solution:
         if problem.version != self._version:
             self._version = problem.version
-            self._objective = _Objective(problem.objective, problem.n)
+            self._objective = _Objective(problem.objective, problem.metric)
             equality = np.zeros(problem.hard.rows, bool)
             equality[: problem.n_eq] = True
             self._sense = sense_vector(equality)
