@@ -1,0 +1,88 @@
+"""The recovery step's pure parts: the Bezier CoM and Gaussian swing generators (endpoints exact,
+continuity, velocities and accelerations against finite differences), and Eq. 61-64."""
+
+import numpy as np
+import pytest
+
+from wbc.balance import capture_point, damped_momentum_cop, polygon_margin, support_polygon
+from wbc.errors import ParameterError, StateError
+from wbc.trajectories import BezierCom, GaussianSwing, quintic
+
+
+def _check_derivatives(sample, t0, T, h=1e-5):
+    for t in np.linspace(t0 + 1e-3, t0 + T - 1e-3, 23):
+        p, v, a = sample(t)
+        p1, v1, _ = sample(t + h)
+        p0, v0, _ = sample(t - h)
+        assert np.allclose((p1 - p0) / (2 * h), v, atol=1e-6 * (1 + np.abs(v).max()))
+        assert np.allclose((v1 - v0) / (2 * h), a, atol=1e-4 * (1 + np.abs(a).max()))
+
+
+def test_quintic_profile():
+    assert quintic(0.0) == (0.0, 0.0, 0.0) and quintic(1.0) == (1.0, 0.0, 0.0)
+    s, ds, dds = quintic(0.5)
+    assert s == pytest.approx(0.5) and ds == pytest.approx(1.875) and dds == pytest.approx(0.0)
+
+
+def test_bezier_com_endpoints_path_and_derivatives():
+    path = BezierCom(start=[0.01, 0.0], pivot=[0.0, -0.09], end=[0.15, -0.05], height=0.82, duration=0.4, t0=1.0)
+    p, v, a = path.sample(1.0)
+    assert np.allclose(p, [0.01, 0.0, 0.82]) and np.allclose(v, 0) and np.allclose(a, 0)
+    p, v, a = path.sample(1.4)
+    assert np.allclose(p, [0.15, -0.05, 0.82]) and np.allclose(v, 0) and np.allclose(a, 0)
+    assert np.allclose(path.sample(0.5)[0], [0.01, 0.0, 0.82]) and np.allclose(path.sample(2.0)[0], [0.15, -0.05, 0.82])
+    mid = path.sample(1.2)[0][:2]  # s(1/2) = 1/2: B = (P0 + 2 P1 + P2) / 4, bent towards but not through the pivot
+    assert np.allclose(mid, (path.start + 2 * path.pivot + path.end) / 4)
+    assert np.linalg.norm(mid - path.pivot) > 0.03
+    _check_derivatives(path.sample, 1.0, 0.4)
+    with pytest.raises(ParameterError, match="duration"):
+        BezierCom([0, 0], [0, 0], [0, 0], 0.8, 0.0)
+    with pytest.raises(ParameterError, match="coordinates"):
+        BezierCom([0, 0, 0], [0, 0], [0, 0], 0.8, 0.4)
+
+
+def test_gaussian_swing_endpoints_height_and_derivatives():
+    start, end = np.array([0.0, 0.09, 0.0]), np.array([0.25, 0.12, 0.0])
+    swing = GaussianSwing(start, end, duration=0.4, t0=2.0)
+    p, v, _ = swing.sample(2.0)
+    assert np.allclose(p, start) and np.allclose(v[:2], 0)
+    p, v, _ = swing.sample(2.4)
+    assert np.allclose(p, end, atol=1e-12) and np.allclose(v[:2], 0)
+    assert swing.sample(2.2)[0][2] == pytest.approx(0.10)  # the bump's peak, exactly
+    assert np.allclose(swing.sample(3.0)[0], end) and np.allclose(swing.sample(3.0)[1], 0)
+    heights = [swing.sample(t)[0][2] for t in np.linspace(2.0, 2.4, 101)]
+    assert min(heights) >= -1e-12 and max(heights) == pytest.approx(0.10, abs=1e-6)
+    xs = [swing.sample(t)[0][0] for t in np.linspace(2.0, 2.4, 101)]
+    assert np.all(np.diff(xs) >= -1e-12)  # the foot never moves back
+    _check_derivatives(swing.sample, 2.0, 0.4)
+    with pytest.raises(ParameterError, match="width"):
+        GaussianSwing(start, end, 0.4, width=-1.0)
+
+
+def test_damped_momentum_cop_and_capture_point_on_hand_built_states():
+    m, g = 40.0, 9.81
+    com = np.array([0.01, 0.0, 0.8])
+    # standing still: the CoP under the CoM
+    assert np.allclose(damped_momentum_cop(com, np.zeros(6), m, 2.0, 5.0), [0.01, 0.0])
+    # pushed forward: L_x = m * 0.5 m/s; only linear damping: p_x = c_x + c_z d_l L_x / (m g)
+    p = damped_momentum_cop(com, np.array([20.0, 0, 0, 0, 0, 0]), m, 2.0, 0.0)
+    assert p[0] == pytest.approx(0.01 + 0.8 * 2.0 * 20.0 / (m * g)) and p[1] == pytest.approx(0.0)
+    # pushed to the left (L_y > 0) moves p_y left; H_y > 0 (pitching forward) moves p_x forward
+    p = damped_momentum_cop(com, np.array([0.0, 10.0, 0.0, 0.0, 3.0, 0.0]), m, 2.0, 4.0)
+    assert p[0] == pytest.approx(0.01 + 4.0 * 3.0 / (m * g)) and p[1] == pytest.approx(0.8 * 2.0 * 10.0 / (m * g))
+    assert damped_momentum_cop(com, np.array([0, 0, 0, 2.0, 0, 0]), m, 0.0, 1.0)[1] == pytest.approx(-2.0 / (m * g))
+    xi = capture_point(com, np.array([0.5, -0.2, 0.0]))
+    assert np.allclose(xi, [0.01 + 0.5 / np.sqrt(g / 0.8), -0.2 / np.sqrt(g / 0.8)])
+    with pytest.raises(StateError, match="normal force"):
+        damped_momentum_cop(com, np.zeros(6), m, 1.0, 1.0, vertical_rate=-m * g)
+    with pytest.raises(ParameterError, match="damping"):
+        damped_momentum_cop(com, np.zeros(6), m, -1.0, 1.0)
+
+
+def test_polygon_margin():
+    square = support_polygon(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 0]]))
+    assert len(square) == 4
+    assert polygon_margin([0.5, 0.5], square) == pytest.approx(0.5)
+    assert polygon_margin([0.9, 0.5], square) == pytest.approx(0.1)
+    assert polygon_margin([1.3, 0.5], square) == pytest.approx(-0.3)
+    assert polygon_margin([1.3, 1.4], square) == pytest.approx(-0.5)
