@@ -19,21 +19,20 @@ from wbc.errors import ParameterError, StateError, WbcError
 from wbc.sim import PlanarSim, Push, PybulletSim
 from wbc.viewer import Frame
 
-from .controllers import JointSpaceLQR, LqrGains, StandingGains, StandingPushRecovery
+from .controllers import CONTROLLERS, LqrGains, StandingGains, build_controller
 from .metrics import compute_metrics
 
-
-CONTROLLERS = ("momentum", "lqr", "stephens")
 FALL_CHECK_PERIOD = 0.01  # s
 
 
 @dataclass(frozen=True)
 class Scenario:
     """Everything a run needs. ``robot`` is a name known to :func:`robots.load`;
-    ``controller`` one of :data:`CONTROLLERS`: the thesis's momentum controller
-    (``approach``, ``solver`` and ``gains`` apply to it) or a Sec. 5.3 comparison,
-    the joint-space LQR or Stephens's integral CoP control (``lqr_gains``; None
-    gives :class:`LqrGains` for the LQR and :meth:`LqrGains.stephens` for Stephens).
+    ``controller`` a name of the registry (:data:`~scenarios.controllers.CONTROLLERS`):
+    the thesis's momentum controller (``approach``, ``solver`` and ``gains`` apply
+    to it), a Sec. 5.3 comparison, the joint-space LQR or Stephens's integral CoP
+    control (``lqr_gains``; None gives :class:`LqrGains` for the LQR and
+    :meth:`LqrGains.stephens` for Stephens), or a user's own.
     ``control_period`` [s] is a multiple of the 1 ms simulation step: the controller
     runs (and the log samples) once per period, its torques held in between."""
 
@@ -53,7 +52,7 @@ class Scenario:
 
     def __post_init__(self) -> None:
         if self.controller not in CONTROLLERS:
-            raise ParameterError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
+            raise ParameterError(f"controller must be one of {', '.join(CONTROLLERS)}, got {self.controller!r}")
         if not (np.isfinite(self.control_period) and self.control_period > 0):
             raise ParameterError(f"control period must be positive, got {self.control_period}")
         if not (np.isfinite(self.duration) and self.duration > 0):
@@ -68,9 +67,7 @@ class Scenario:
 
     def label(self) -> str:
         """The controller in words: ``approach 2, solver hqp``, ``joint-space LQR``..."""
-        if self.controller == "momentum":
-            return f"approach {self.approach}, solver {self.solver}"
-        return {"lqr": "joint-space LQR", "stephens": "Stephens integral CoP control"}[self.controller]
+        return CONTROLLERS[self.controller].label(self)
 
     def with_options(self, **changes) -> "Scenario":
         """A copy with some fields changed (``robot``, ``approach``, ``solver``...)."""
@@ -86,11 +83,6 @@ class RunResult:
     metrics: dict
     log: dict[str, np.ndarray]
     joint_names: list[str]
-
-
-def _home_posture(robot) -> np.ndarray:
-    """The controller's home posture: the robot's nominal joints (HURON: all zero, the thesis's upright)."""
-    return robot.nominal_configuration()[robot.nq - robot.na :]
 
 
 def run(scenario: Scenario, viewer=None) -> RunResult:
@@ -122,8 +114,7 @@ def _frame(controller, sim, scenario: Scenario, q, cop, t, info) -> Frame:
     if info.solution is not None:
         for name in info.solution.problem.contacts:
             forces.extend(zip(*info.solution.point_forces(name)))
-    reference = state.com.copy()
-    reference[0] = controller.com_reference[0]
+    reference = state.com.copy() if info.com_reference is None else info.com_reference
     active = [p for p in scenario.pushes if p.active(t)]
     push = (sim.push_point(active[0]), np.asarray(active[0].force, float)) if active else None
     text = f"push {np.linalg.norm(active[0].force):.0f} N" if active else ""
@@ -147,17 +138,6 @@ def _ankle_x(robot, state, q0) -> float:
     return float(np.mean([state.frame(f.sole_frame).position[0] for f in robot.feet.values()]))
 
 
-def make_controller(scenario: Scenario, robot, dt: float):
-    """The scenario's controller for ``robot`` at control period ``dt``."""
-    home = _home_posture(robot)
-    if scenario.controller == "momentum":
-        return StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
-                                    home=home, dt=dt)
-    stephens = scenario.controller == "stephens"
-    gains = scenario.lqr_gains or (LqrGains.stephens() if stephens else LqrGains())
-    return JointSpaceLQR(robot, home, gains, cop_control=stephens, dt=dt)
-
-
 def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     sim.check_pushes(scenario.pushes)
     q0 = robot.nominal_configuration()
@@ -165,14 +145,15 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     if robot.floating_base:  # one unpowered millisecond: contact forces and sensor readings exist
         sim.step(np.zeros(robot.na))
         sim.time = 0.0
-    controller = make_controller(scenario, robot, scenario.control_period)
+    controller = build_controller(scenario, robot, scenario.control_period)
     if viewer is not None and robot.feet:
         viewer.set_support_polygon(support_polygon(robot, q0))
     steps = int(round(scenario.duration / dt))
     ankle_x = _ankle_x(robot, controller.state, q0)
-    names = ("t", "com", "cop", "cop_contacts", "tau", "q", "h_y_des", "l_x_des", "surface", "fz", "push",
-             "violation", "qp_ok", "qp_partial", "time_us")
+    names = ("t", "com", "com_reference", "cop", "cop_contacts", "tau", "q", "foot_fz", "foot_contact", "soles",
+             "push", "violation", "qp_ok", "qp_partial", "time_us") + tuple(controller.log_names)
     log = {k: [] for k in names}
+    soles = [robot.frame_id(foot.sole_frame) for foot in robot.feet.values()]
     fell, reason = False, None
     wall = time.perf_counter()
     hold = scenario.control_steps(dt)
@@ -186,13 +167,14 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         t0 = time.perf_counter()
         q, v = sim.state()
         try:
-            cop, fz = sim.measure()
+            measurement = sim.measurement()
         except StateError:  # feet off the ground
             fell, reason = True, "no normal force on the feet"
             break
+        cop = measurement.cop
         t1 = time.perf_counter()
         try:
-            tau, info = controller.compute(q, v, cop, fz)
+            tau, info = controller.step(t, q, v, measurement)
         except WbcError as exc:
             fell, reason = True, f"controller failed: {exc}"
             break
@@ -202,14 +184,16 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         state = controller.state
         log["t"].append(t)
         log["com"].append(state.com.copy())
+        log["com_reference"].append(state.com.copy() if info.com_reference is None else info.com_reference.copy())
         log["cop"].append(cop)
         log["cop_contacts"].append(sim.reference_cop())
         log["tau"].append(tau)
         log["q"].append(q[robot.nq - robot.na :].copy())
-        log["h_y_des"].append(info.h_y_desired)
-        log["l_x_des"].append(info.l_x_desired)
-        log["surface"].append(info.sliding_surface)
-        log["fz"].append(info.fz_filtered)
+        log["foot_fz"].append([foot.normal_force for foot in measurement.feet.values()])
+        log["foot_contact"].append([foot.contact for foot in measurement.feet.values()])
+        log["soles"].append([state.frame_placement(fid).translation.copy() for fid in soles])
+        for name in controller.log_names:
+            log[name].append(info.values[name])
         log["push"].append(float(any(p.active(t) for p in scenario.pushes)))
         solution = info.solution
         log["violation"].append(solution.problem.max_violation(solution.x) if solution else 0.0)

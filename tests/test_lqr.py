@@ -132,7 +132,7 @@ def test_the_lqr_survives_150N_by_rocking_on_the_toes():
 
 
 def test_stephens_defaults_to_his_locked_knees():
-    from scenarios.scenario import make_controller
+    from scenarios.controllers import build_controller as make_controller
 
     locked = make_controller(Scenario("s", controller="stephens"), robots.load("huron"), 1e-3).gains
     assert locked.locked == ("knee",) and make_controller(Scenario("l", controller="lqr"), robots.load("huron"),

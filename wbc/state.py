@@ -143,6 +143,13 @@ class ModelState:
         self._frames[fid] = state
         return state
 
+    def frame_placement(self, fid: int) -> pin.SE3:
+        """A frame's placement alone (no Jacobian): cheaper than :meth:`frame`."""
+        cached = self._frames.get(fid)
+        if cached is not None:
+            return cached.placement
+        return pin.updateFramePlacement(self.model, self.data, fid)
+
     def frame_jacobian(self, fid: int) -> np.ndarray:
         """A frame's LWA Jacobian alone (cached for this step): cheaper than :meth:`frame`."""
         jacobian = self._jacobians.get(fid)

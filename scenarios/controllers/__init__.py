@@ -1,6 +1,32 @@
-"""The thesis's reference controllers, built from ``tasks`` on the ``wbc`` core."""
+"""The thesis's reference controllers, built from ``tasks`` on the ``wbc`` core, and their registry.
+
+``Scenario(controller=...)`` names one of :data:`CONTROLLERS`; a user adds their own with
+:func:`register_controller`.
+"""
 
 from .lqr import JointSpaceLQR, LqrGains
+from .registry import CONTROLLERS, build_controller, controller_names, register_controller
 from .standing import StandingGains, StandingPushRecovery
 
-__all__ = ["JointSpaceLQR", "LqrGains", "StandingGains", "StandingPushRecovery"]
+
+def _home(robot):
+    """The home posture: the robot's nominal joints (HURON: all zero, the thesis's upright)."""
+    return robot.nominal_configuration()[robot.nq - robot.na :]
+
+
+def _momentum(scenario, robot, dt):
+    return StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
+                                home=_home(robot), dt=dt)
+
+
+def _lqr(scenario, robot, dt, stephens=False):
+    gains = scenario.lqr_gains or (LqrGains.stephens() if stephens else LqrGains())
+    return JointSpaceLQR(robot, _home(robot), gains, cop_control=stephens, dt=dt)
+
+
+register_controller("momentum", _momentum, lambda s: f"approach {s.approach}, solver {s.solver}")
+register_controller("lqr", _lqr, "joint-space LQR")
+register_controller("stephens", lambda s, r, dt: _lqr(s, r, dt, stephens=True), "Stephens integral CoP control")
+
+__all__ = ["CONTROLLERS", "JointSpaceLQR", "LqrGains", "StandingGains", "StandingPushRecovery", "build_controller",
+           "controller_names", "register_controller"]

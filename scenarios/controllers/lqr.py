@@ -35,7 +35,9 @@ from wbc import ModelState
 from wbc.errors import ParameterError
 from wbc.linearization import linearize_standing, lqr_gain
 
-from .standing import StepInfo
+from wbc.controller import Controller, Measurement, StepInfo
+
+from .standing import STANDING_LOG
 
 
 @dataclass
@@ -82,7 +84,7 @@ def ankle_pitch_joints(robot: Robot, q0: np.ndarray) -> list[int]:
     return found
 
 
-class JointSpaceLQR:
+class JointSpaceLQR(Controller):
     """τ = τ_eq − B_r⁺ K x about the home posture, or, with ``cop_control``, Stephens's
     integral CoP control on top of it (module docstring)."""
 
@@ -103,11 +105,20 @@ class JointSpaceLQR:
         corners_x = robot.sole_corners(q0)[:, 0]
         self.cop_range = (corners_x.min(), corners_x.max())
 
+    log_names = STANDING_LOG
+
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
+        return self.compute(q, v, measurement.cop, measurement.normal_force)
+
+    def _info(self, l_x: float, fz: float) -> StepInfo:
+        values = {"h_y_desired": np.nan, "l_x_desired": l_x, "sliding_surface": np.nan, "fz_filtered": fz}
+        return StepInfo(None, values, self.com_reference)
+
     def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
         s = self.state.update(q, v)
         u = -self.K @ self.model.coordinates(q, v, self.robot.model)
         if not self.cop_control:
-            return self.model.tau_eq + self.torque_map @ u, StepInfo(None, np.nan, np.nan, np.nan, fz)
+            return self.model.tau_eq + self.torque_map @ u, self._info(np.nan, fz)
         g = self.gains
         force = np.zeros(3)
         force[:2] = -s.mass * (g.com_kp * (s.com - self.com_reference) + g.com_kd * s.com_velocity)[:2]
@@ -117,4 +128,4 @@ class JointSpaceLQR:
         desired = np.clip(p - (tau[self.ankles].sum() - self.ankle_torque.sum()) / fz, *self.cop_range)
         self.ankle_torque += self.dt * g.cop_gain * fz * (p - desired) / len(self.ankles)
         tau[self.ankles] = self.ankle_torque
-        return tau, StepInfo(None, np.nan, force[0], np.nan, fz)
+        return tau, self._info(force[0], fz)

@@ -52,7 +52,8 @@ from wbc import ModelState, Stack
 from wbc.errors import ParameterError
 from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower, SlidingMode, VariablePower
 from wbc.filters import LowPass
-from wbc.solvers import HierarchicalQP, NullspaceSolver, Solution
+from wbc.controller import Controller, Measurement, StepInfo
+from wbc.solvers import HierarchicalQP, NullspaceSolver
 
 from .static_torque import StaticTorqueDescent
 
@@ -173,19 +174,11 @@ class StandingGains:
         return cls(reaching="constant_rate", lam=2.2, k=0.05)
 
 
-@dataclass
-class StepInfo:
-    """What the controller decided this step (for logs and plots); ``solution`` is None
-    for controllers that solve no stack (:mod:`.lqr`)."""
-
-    solution: Solution | None
-    h_y_desired: float
-    l_x_desired: float
-    sliding_surface: float
-    fz_filtered: float
+#: The scalars every standing-type controller logs (:attr:`wbc.controller.StepInfo.values`).
+STANDING_LOG = ("h_y_desired", "l_x_desired", "sliding_surface", "fz_filtered")
 
 
-class StandingPushRecovery:
+class StandingPushRecovery(Controller):
     """Momentum control on top, posture recovery below.
 
     Args:
@@ -321,6 +314,12 @@ class StandingPushRecovery:
                     self.stack.remove(task.name)
             self.reflex = reflex
 
+    log_names = STANDING_LOG
+
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
+        """Joint torques for state (q, v) and the measured CoP and total normal force."""
+        return self.compute(q, v, measurement.cop, measurement.normal_force)
+
     def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
         """Joint torques for state (q, v) and the measured CoP and total normal force."""
         s = self.state.update(q, v)
@@ -338,4 +337,6 @@ class StandingPushRecovery:
         solution = self.qp.solve(self.stack.build(s))
         surface = (float(self.law.surface(s.com[0] - self.linear.position[0], s.com_velocity[0] - self.linear.velocity[0]))
                    if isinstance(self.law, SlidingMode) else float("nan"))
-        return solution.tau, StepInfo(solution, h_y, s.mass * com_acc, surface, fz_filtered)
+        values = {"h_y_desired": h_y, "l_x_desired": s.mass * com_acc, "sliding_surface": surface,
+                  "fz_filtered": fz_filtered}
+        return solution.tau, StepInfo(solution, values, self.com_reference)

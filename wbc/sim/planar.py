@@ -16,6 +16,7 @@ import pinocchio as pin
 
 from robots import Robot
 
+from ..controller import FootReading, Measurement
 from ..errors import ParameterError, StateError
 from ..vec3 import cross
 from .pybullet_sim import Push
@@ -134,6 +135,12 @@ class PlanarSim:
         if force[2] < 1.0:
             raise StateError(f"normal force {force[2]:.3g} N: the foot would leave the ground")
         return np.array([-moment[1] / force[2], moment[0] / force[2], 0.0]), float(force[2])
+
+    def measurement(self) -> Measurement:
+        """The welded foot's ground wrench (about the world origin), always in contact."""
+        cop, fz = self.measure()
+        force, moment = self.ground_wrench()
+        return Measurement(cop, fz, {"welded": FootReading(np.zeros(3), force, moment, True)})
 
     def reference_cop(self) -> np.ndarray:
         """The same CoP (this model has no separate contact points); NaN without normal force."""

@@ -21,8 +21,13 @@ import pinocchio as pin
 from robots import Robot
 from robots.urdf_tools import strip_massless_fixed_links
 
+from ..controller import FootReading, Measurement
+from ..cop import cop_from_wrenches, ground_wrench
 from ..errors import ParameterError, StateError
 from .bridge import from_pinocchio, quaternion_matrix
+
+
+GRAVITY = (0.0, 0.0, -9.81)
 
 
 @dataclass(frozen=True)
@@ -290,11 +295,27 @@ class PybulletSim:
         points = self.p.getContactPoints(self.body, self.plane, physicsClientId=self.client)
         return [(cp[3], cp[6], cp[9]) for cp in points]
 
-    def measure(self) -> tuple[np.ndarray, float]:
-        """CoP and total normal force from the ankle F/T sensors (foot weight removed)."""
-        from ..cop import cop_from_sensors
+    def measurement(self, contact_threshold: float = 10.0) -> Measurement:
+        """Each foot's ground wrench from its ankle sensor (foot weight removed), whether it is in
+        contact (normal force above ``contact_threshold`` [N]), and the CoP and total normal force of
+        the feet in contact. Raises :class:`StateError` when no foot touches the ground."""
+        sensors, inertia = self._read_feet()
+        feet = {}
+        for side, reading in sensors.items():
+            mass, com = inertia[side]
+            force, torque = ground_wrench(reading.position, reading.force, reading.torque, mass, com, GRAVITY)
+            feet[side] = FootReading(reading.position, force, torque, bool(force[2] > contact_threshold))
+        touching = [f for f in feet.values() if f.contact]
+        if not touching:
+            raise StateError(f"no foot has a normal force above {contact_threshold} N: no centre of pressure")
+        cop = cop_from_wrenches([f.position for f in touching], [f.force for f in touching],
+                                [f.torque for f in touching])
+        return Measurement(cop, float(sum(f.force[2] for f in touching)), feet)
 
-        return cop_from_sensors(*self._read_feet())
+    def measure(self) -> tuple[np.ndarray, float]:
+        """CoP and total normal force from the ankle F/T sensors of the feet in contact."""
+        m = self.measurement()
+        return m.cop, m.normal_force
 
     def reference_cop(self) -> np.ndarray:
         """CoP from pybullet's own contact points (NaN when nothing touches)."""

@@ -1,0 +1,78 @@
+"""The controller protocol: what a control loop gives a controller and gets back.
+
+Every controller (the standing momentum controller, the LQR, Stephens's,
+Abdallah–Goswami's, the stepping controller) implements :class:`Controller`:
+given the time, the robot state (q, v) and a :class:`Measurement` (the
+per-foot ground wrenches from the ankle force/torque sensors and which feet
+are in contact), it returns the joint torques and a :class:`StepInfo`. A
+simulator or a robot driver produces the measurement; the scenario loop runs
+any controller through this protocol.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .solvers import Solution
+from .state import ModelState
+
+
+@dataclass
+class FootReading:
+    """One foot's ankle sensor: the ground's wrench on the foot (its own weight removed), in world
+    axes, the torque about the sensor at ``position``; ``contact``: its normal force is above the
+    contact threshold."""
+
+    position: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    contact: bool
+
+    @property
+    def normal_force(self) -> float:
+        return float(self.force[2])
+
+
+@dataclass
+class Measurement:
+    """What the sensors say this control step: the CoP and the total normal force of the feet in
+    contact, and each foot's reading."""
+
+    cop: np.ndarray
+    normal_force: float
+    feet: dict[str, FootReading]
+
+    def in_contact(self) -> list[str]:
+        return [side for side, foot in self.feet.items() if foot.contact]
+
+
+@dataclass
+class StepInfo:
+    """What a controller decided this step, for logs, plots and the viewer.
+
+    ``solution``: the QP's solution (None for controllers that solve no stack).
+    ``values``: named scalars logged every step (NaN where they do not apply);
+    a controller logs the same names every step, its :attr:`Controller.log_names`.
+    ``com_reference``: the CoM reference [m] (None: none). ``markers``: named points
+    and curves (k x 3, world) for the viewer, e.g. a planned foothold.
+    """
+
+    solution: Solution | None
+    values: dict[str, float]
+    com_reference: np.ndarray | None = None
+    markers: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+class Controller(ABC):
+    """A controller of the protocol. ``state`` is its per-step model state (valid after a step);
+    ``log_names`` the names of :attr:`StepInfo.values`."""
+
+    state: ModelState
+    log_names: tuple[str, ...] = ()
+
+    @abstractmethod
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
+        """Joint torques (na,) for the time t [s], the state (q, v) and the sensors."""
