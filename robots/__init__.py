@@ -20,6 +20,7 @@ from .talos import talos_legs_description
 
 _LOADERS: dict[str, Callable[..., Robot]] = {
     "huron": lambda with_geometry=False, **kw: load_robot(huron_description(**kw), with_geometry),
+    "huron_bent": lambda with_geometry=False, **kw: load_robot(huron_description(bent_knees=True, **kw), with_geometry),
     "talos_legs": lambda with_geometry=False: load_robot(talos_legs_description(), with_geometry),
     "huron_sagittal": lambda with_geometry=False, **kw: sagittal_robot(**kw),
 }

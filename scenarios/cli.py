@@ -8,7 +8,11 @@ import sys
 
 from wbc.errors import ParameterError, WbcError
 
+import robots
+
 from .scenario import CONTROLLERS
+
+ROBOTS = robots.available()
 
 
 def _bench(args) -> int:
@@ -135,11 +139,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="the known scenarios").set_defaults(func=_list)
     run = sub.add_parser("run", help="simulate a scenario in pybullet; write metrics.json, log.npz and plots")
     run.add_argument("scenario")
-    run.add_argument("--robot", choices=["huron", "talos_legs", "huron_sagittal"], default=None)
+    run.add_argument("--robot", choices=ROBOTS, default=None)
     run.add_argument("--approach", type=int, choices=[1, 2], default=None)
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
-    run.add_argument("--controller", choices=CONTROLLERS, default=None,
-                     help="momentum (the thesis's), or a Sec. 5.3 comparison: lqr, stephens")
+    run.add_argument("--controller", choices=list(CONTROLLERS), default=None,
+                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (work in progress)")
     run.add_argument("--control-period", type=float, default=None, metavar="SECONDS",
                      help="run the controller every SECONDS (a multiple of the 1 ms simulation step; default 0.001)")
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
@@ -154,11 +158,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
     maxpush = sub.add_parser("maxpush", help="bisect the largest push a one-push scenario survives")
     maxpush.add_argument("scenario", nargs="?", default="thesis-80N-approach2")
-    maxpush.add_argument("--robot", choices=["huron", "talos_legs", "huron_sagittal"], default=None)
+    maxpush.add_argument("--robot", choices=ROBOTS, default=None)
     maxpush.add_argument("--approach", type=int, choices=[1, 2], default=None)
     maxpush.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
-    maxpush.add_argument("--controller", choices=CONTROLLERS, default=None,
-                     help="momentum (the thesis's), or a Sec. 5.3 comparison: lqr, stephens")
+    maxpush.add_argument("--controller", choices=list(CONTROLLERS), default=None,
+                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (work in progress)")
     maxpush.add_argument("--low", type=float, default=40.0, help="a force expected to be survived [N]")
     maxpush.add_argument("--high", type=float, default=200.0, help="a force expected to topple the robot [N]")
     maxpush.add_argument("--tolerance", type=float, default=2.0, help="bracket width to stop at [N]")

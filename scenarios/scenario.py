@@ -19,10 +19,11 @@ from wbc.errors import ParameterError, StateError, WbcError
 from wbc.sim import PlanarSim, Push, PybulletSim
 from wbc.viewer import Frame
 
-from .controllers import CONTROLLERS, LqrGains, StandingGains, build_controller
+from .controllers import CONTROLLERS, LqrGains, StandingGains, SteppingGains, build_controller
 from .metrics import compute_metrics
 
 FALL_CHECK_PERIOD = 0.01  # s
+AIRBORNE_LIMIT = 0.05  # s without a foot on the ground count as a fall (a bounce at touchdown does not)
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,7 @@ class Scenario:
     mu: float = 0.9
     control_period: float = 1e-3
     lqr_gains: LqrGains | None = None
+    stepping: SteppingGains | None = None
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -159,6 +161,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     hold = scenario.control_steps(dt)
     tau = np.zeros(robot.na)  # replaced at step 0, the first control step
     check_every = max(1, int(round(FALL_CHECK_PERIOD / (hold * dt))))
+    airborne = 0.0
     for k in range(steps):
         if k % hold:  # between control steps the torques are held (zero-order hold)
             sim.step(tau, scenario.pushes)
@@ -168,8 +171,12 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         q, v = sim.state()
         try:
             measurement = sim.measurement()
-        except StateError:  # feet off the ground
+        except StateError:  # the planar model's foot would leave the ground
             fell, reason = True, "no normal force on the feet"
+            break
+        airborne = airborne + hold * dt if not measurement.normal_force else 0.0
+        if airborne > AIRBORNE_LIMIT:
+            fell, reason = True, f"no foot on the ground for {AIRBORNE_LIMIT * 1e3:.0f} ms"
             break
         cop = measurement.cop
         t1 = time.perf_counter()

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from robots import Robot
+from robots.description import SoleRectangle
 from wbc.errors import ParameterError
 from wbc.expression import RowBlock
 from wbc.state import ModelState
@@ -89,18 +90,24 @@ class PlanarContact(_ContactBase):
     produce. So the centre of pressure stays in the sole, the yaw torque within
     what friction can give, and the solution is the corner formulation's with 6
     instead of 12 force variables. :meth:`point_forces` gives corner forces
-    that reproduce the wrench.
+    that reproduce the wrench. ``margin`` [m] shrinks the rectangle the cone is
+    built on, so that the CoP keeps that far from the sole's edges (a CoP on
+    the edge tips a real or simulated foot at the slightest error).
     """
 
     force_dim = 6
 
     def __init__(self, robot: Robot, side: str, name: str | None = None, mu: float = 0.9, f_min: float = 0.0,
-                 inner_pyramid: bool = True) -> None:
+                 inner_pyramid: bool = True, margin: float = 0.0) -> None:
         foot = robot.foot(side)
         super().__init__(robot, name or side, foot.sole_frame, mu, f_min, inner_pyramid)
+        sole = foot.sole
+        if not (np.isfinite(margin) and 0 <= margin < min(sole.front + sole.back, 2 * sole.half_width) / 2):
+            raise ParameterError(f"contact {self.name!r}: sole margin {margin} m must be >= 0 and leave a sole")
         self.side = side
-        self.sole = foot.sole
-        self.corners = foot.sole.corners()
+        self.margin = float(margin)
+        self.sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
+        self.corners = self.sole.corners()
         self.point_names = robot.corner_frames(side)
         self.component_names = tuple(f"p{i}.f{a}" for i in range(4) for a in "xyz")
 

@@ -7,6 +7,7 @@
 from .lqr import JointSpaceLQR, LqrGains
 from .registry import CONTROLLERS, build_controller, controller_names, register_controller
 from .standing import StandingGains, StandingPushRecovery
+from .stepping import SteppingGains, SteppingRecovery
 
 
 def _home(robot):
@@ -27,6 +28,8 @@ def _lqr(scenario, robot, dt, stephens=False):
 register_controller("momentum", _momentum, lambda s: f"approach {s.approach}, solver {s.solver}")
 register_controller("lqr", _lqr, "joint-space LQR")
 register_controller("stephens", lambda s, r, dt: _lqr(s, r, dt, stephens=True), "Stephens integral CoP control")
+register_controller("stepping", lambda s, r, dt: SteppingRecovery(r, s.stepping, s.approach, s.mu, dt),
+                    lambda s: f"stepping ({(s.stepping or SteppingGains()).swing} swing), approach {s.approach}")
 
-__all__ = ["CONTROLLERS", "JointSpaceLQR", "LqrGains", "StandingGains", "StandingPushRecovery", "build_controller",
-           "controller_names", "register_controller"]
+__all__ = ["CONTROLLERS", "JointSpaceLQR", "LqrGains", "StandingGains", "StandingPushRecovery", "SteppingGains",
+           "SteppingRecovery", "build_controller", "controller_names", "register_controller"]

@@ -133,6 +133,7 @@ class PybulletSim:
         ix, iy, iz, iw = self.inertial[1]
         self._link_in_inertial = (-ix, -iy, -iz, iw)
         self._q = np.zeros(robot.nq)
+        self._last_cop = np.zeros(3)
         self._v = np.zeros(robot.nv)
         for link in [-1] + list(range(p.getNumJoints(self.body, physicsClientId=c))):
             p.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
@@ -298,7 +299,8 @@ class PybulletSim:
     def measurement(self, contact_threshold: float = 10.0) -> Measurement:
         """Each foot's ground wrench from its ankle sensor (foot weight removed), whether it is in
         contact (normal force above ``contact_threshold`` [N]), and the CoP and total normal force of
-        the feet in contact. Raises :class:`StateError` when no foot touches the ground."""
+        the feet in contact. With no foot in contact (a bounce at touchdown, or a fall) the normal
+        force is 0 and the CoP the last one measured."""
         sensors, inertia = self._read_feet()
         feet = {}
         for side, reading in sensors.items():
@@ -307,14 +309,18 @@ class PybulletSim:
             feet[side] = FootReading(reading.position, force, torque, bool(force[2] > contact_threshold))
         touching = [f for f in feet.values() if f.contact]
         if not touching:
-            raise StateError(f"no foot has a normal force above {contact_threshold} N: no centre of pressure")
+            return Measurement(self._last_cop.copy(), 0.0, feet)
         cop = cop_from_wrenches([f.position for f in touching], [f.force for f in touching],
                                 [f.torque for f in touching])
+        self._last_cop = cop
         return Measurement(cop, float(sum(f.force[2] for f in touching)), feet)
 
     def measure(self) -> tuple[np.ndarray, float]:
-        """CoP and total normal force from the ankle F/T sensors of the feet in contact."""
+        """CoP and total normal force from the ankle F/T sensors of the feet in contact; raises
+        :class:`StateError` when no foot touches the ground."""
         m = self.measurement()
+        if not m.normal_force:
+            raise StateError("no foot touches the ground: no centre of pressure")
         return m.cop, m.normal_force
 
     def reference_cop(self) -> np.ndarray:

@@ -1,0 +1,130 @@
+"""When to step, which foot and where (thesis Eq. 61–64), for the stepping controller.
+
+*When*: the CoP that would damp the momenta with small gains (Eq. 63–64, see
+:func:`wbc.balance.damped_momentum_cop`) leaves the support polygon by more
+than a margin. *Where*: the same CoP with large gains is the foot placement
+(the swing sole's centre goes there); the Bezier path ends at the midpoint of
+the placement and the stance sole, as the thesis's Sec. 7.1.2.2. The capture
+point (Eq. 61) is the alternative (``planner="capture_point"``), and is logged
+beside the momentum planner either way.
+
+The swing foot is the one on the side the CoM moves to (a push to the left
+steps the left foot); for a push mostly forward or backward, the less loaded
+foot. The foothold is clipped to the leg's reach (``max_step`` forward and
+backward of the stance foot, a lateral distance between ``min_width`` and
+``max_width``) so that the legs never cross.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wbc.balance import capture_point, damped_momentum_cop, polygon_margin, support_polygon
+from wbc.errors import ParameterError
+from wbc.state import ModelState
+
+PLANNERS = ("momentum", "capture_point")
+
+
+@dataclass(frozen=True)
+class PlannerGains:
+    """Eq. 63–64's dampings [1/s] for *when* (small) and *where* (large), the trigger margin [m]
+    (how far outside the support polygon the *when* CoP must be), and the reach: ``max_step``
+    [m] along x from the stance sole, the soles' lateral distance in [``min_width``, ``max_width``] [m]."""
+
+    when_linear: float = 6.0
+    when_angular: float = 2.0
+    where_linear: float = 6.0
+    where_angular: float = 2.0
+    margin: float = 0.0
+    planner: str = "momentum"
+    max_step: float = 0.35
+    min_width: float = 0.15
+    max_width: float = 0.35
+    lateral_threshold: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.planner not in PLANNERS:
+            raise ParameterError(f"planner must be one of {PLANNERS}, got {self.planner!r}")
+        if min(self.when_linear, self.when_angular, self.where_linear, self.where_angular) < 0:
+            raise ParameterError("planner dampings must be >= 0")
+        if not 0 < self.min_width <= self.max_width or not self.max_step > 0:
+            raise ParameterError(f"bad reach: max_step={self.max_step}, widths {self.min_width}..{self.max_width}")
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """A planned step: the swing and stance sides, the swing sole's start and target positions
+    (sole frame origins, world), the stance sole's position, the new support's middle (the
+    midpoint of the two sole centres after the step, x y) and the CoPs that decided it."""
+
+    swing: str
+    stance: str
+    start: np.ndarray
+    foothold: np.ndarray
+    stance_position: np.ndarray
+    midpoint: np.ndarray
+    when_cop: np.ndarray
+    where_cop: np.ndarray
+    capture: np.ndarray
+
+
+class StepPlanner:
+    """Decides when, which foot and where from the state (:mod:`module docstring <.step_planner>`)."""
+
+    def __init__(self, robot, gains: PlannerGains) -> None:
+        self.robot, self.gains = robot, gains
+        self.sole_frames = {side: robot.frame_id(foot.sole_frame) for side, foot in robot.feet.items()}
+        self.centre_offset = {side: np.array([(foot.sole.front - foot.sole.back) / 2, 0.0, 0.0])
+                              for side, foot in robot.feet.items()}
+
+    def cops(self, state: ModelState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The *when* CoP, the *where* CoP and the capture point (x, y)."""
+        g = self.gains
+        when = damped_momentum_cop(state.com, state.momentum, state.mass, g.when_linear, g.when_angular)
+        where = damped_momentum_cop(state.com, state.momentum, state.mass, g.where_linear, g.where_angular)
+        return when, where, capture_point(state.com, state.com_velocity)
+
+    def polygon(self, state: ModelState, sides) -> np.ndarray:
+        """The support polygon of the soles on ``sides``."""
+        corners = []
+        for side in sides:
+            placement = state.frame_placement(self.sole_frames[side])
+            corners.extend(placement.act(c) for c in self.robot.foot(side).sole.corners())
+        return support_polygon(np.array(corners))
+
+    def should_step(self, state: ModelState, sides) -> tuple[bool, float]:
+        """Whether the *when* CoP is outside the support polygon by more than the margin, and its margin [m]."""
+        when, _, _ = self.cops(state)
+        margin = polygon_margin(when, self.polygon(state, sides))
+        return margin < -self.gains.margin, margin
+
+    def plan(self, state: ModelState, loads: dict[str, float]) -> StepPlan:
+        """The step to take now; ``loads`` are the feet's measured normal forces [N]."""
+        g = self.gains
+        when, where, capture = self.cops(state)
+        target_centre = capture if g.planner == "capture_point" else where
+        velocity = state.com_velocity
+        if abs(velocity[1]) > g.lateral_threshold * max(abs(velocity[0]), 1e-9) and abs(velocity[1]) > 0.02:
+            swing = "left" if velocity[1] > 0 else "right"
+        else:
+            swing = min(loads, key=loads.get)
+        stance = next(side for side in self.robot.feet if side != swing)
+        position = {side: state.frame_placement(fid).translation.copy() for side, fid in self.sole_frames.items()}
+        stance_centre = position[stance] + self._centre(state, stance)
+        centre = np.array(target_centre, float)
+        centre[0] = np.clip(centre[0], stance_centre[0] - g.max_step, stance_centre[0] + g.max_step)
+        side = 1.0 if swing == "left" else -1.0
+        width = max(g.min_width, side * (position[swing][1] - position[stance][1]))  # never narrower than now
+        lateral = np.clip(side * (centre[1] - stance_centre[1]), width, max(width, g.max_width))
+        centre[1] = stance_centre[1] + side * lateral
+        foothold = np.array([centre[0], centre[1], position[swing][2]]) - self._centre(state, swing)
+        foothold[2] = position[swing][2]
+        midpoint = 0.5 * (centre + stance_centre[:2])
+        return StepPlan(swing, stance, position[swing], foothold, position[stance], midpoint, when, where, capture)
+
+    def _centre(self, state: ModelState, side: str) -> np.ndarray:
+        """The sole centre's offset from the sole frame origin, world axes."""
+        return state.frame_placement(self.sole_frames[side]).rotation @ self.centre_offset[side]

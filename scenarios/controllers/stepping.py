@@ -1,0 +1,345 @@
+"""Stepping push recovery (thesis Ch. 7): when and where to step, the Bezier CoM and Gaussian swing
+references, and the QP of Eq. 65–71 over contacts that come and go.
+
+Status: work in progress. The phases, the planner, the references and the contact switching
+run in closed loop in pybullet, but in every push tried (HURON straight and bent-knee, Talos
+legs, 150–250 N forward) the robot falls during or just after the step: the CoM reference does
+not shift the weight onto the stance foot before lift-off, so in single support the CoM falls
+towards the swing side faster than the foothold allows for, and the stance sole slides and tips.
+``--controller stepping`` runs it; its failures are what the next session starts from.
+
+The controller is a sequence of phases with explicit transitions:
+
+* :class:`Standing`: the thesis's standing controller (:class:`.StandingPushRecovery`) is in
+  charge; every step the planner checks whether the *when* CoP left the support polygon
+  (:mod:`.step_planner`). If it did, the step is planned and the swing starts.
+* :class:`Swing`: the swing sole's contact is ramped out (``lift_ramp``) and removed; the CoM
+  follows the quadratic Bezier path from its current position to the new support's middle,
+  bent towards the stance sole (:class:`wbc.trajectories.BezierCom`), and the swing sole the
+  Gaussian swing to the foothold (:class:`wbc.trajectories.GaussianSwing`). Touchdown is the
+  swing foot's measured normal force rising above ``touchdown_force`` after ``touchdown_window``
+  of the swing: early touchdown is accepted where it happens; if the foot has not landed when
+  the swing ends, its reference keeps descending at ``descend_speed`` until it does.
+* :class:`Landing`: the swing foot's contact is added with a force ramp (``touchdown_ramp``),
+  the CoM reference holds the new support's middle, and once the CoM has slowed below
+  ``settle_speed`` (or after ``settle_time``) a new standing controller takes over at the new
+  footholds, its home posture the current one and its CoM reference re-centred over the new
+  support. A second push after touchdown makes the planner step again.
+
+The stepping QP is Eq. 65–71 as a weighted QP of the library's tasks over (q̈, F), the torques
+following from the dynamics: w₁‖L̇_des − L̇‖² with L̇_des = m(k_L(c_r − c) + d_L(ċ_r − ċ) + c̈_r)
+(Eq. 66–67), w₂‖Ḣ_des − Ḣ‖² with Ḣ_des = −d_H H (Eq. 69 is d_H = 0), w₃‖θ̈_des − θ̈‖² with θ̈_des
+from a PD on the joints (Eq. 71); contact, dynamics and friction (the soles' wrench cones,
+Eq. 65), torque and joint limits. Departures, each written in :class:`SteppingGains`: the swing
+sole tracked by a frame task in the same QP (``swing="frame"``, what TSID users do) or the
+joints by references from inverse kinematics (``swing="ik"``, the thesis's way, see
+:mod:`.swing_ik`); the trunk's orientation held by a frame task, because Ḣ_des alone fixes no
+angle (the same reason as the standing controller's trunk feedback).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from robots import Robot
+from tasks import (AngularMomentumTask, ForceRegularizationTask, FrameOrientationTask, FrameTask, JointPositionLimits,
+                   LinearMomentumTask, PlanarContact, PostureTask, TorqueLimits)
+from wbc import PD, ModelState, Stack, WeightedQP
+from wbc.controller import Controller, Measurement, StepInfo
+from wbc.errors import ParameterError
+from wbc.trajectories import BezierCom, GaussianSwing
+
+from .standing import STANDING_LOG, StandingGains, StandingPushRecovery
+from .step_planner import PlannerGains, StepPlan, StepPlanner
+
+SWING_MODES = ("frame", "ik")
+PHASES = {"standing": 0, "swing": 1, "landing": 2}
+
+
+@dataclass(frozen=True)
+class SteppingGains:
+    """The stepping controller's parameters, thesis values where it gives them.
+
+    Timing [s]: ``step_duration`` (T, the swing), ``lift_ramp`` and ``touchdown_ramp`` (the force
+    ramps at lift-off and touchdown), ``settle_time`` (the most double support lasts before the
+    standing controller returns), ``touchdown_window`` (the fraction of T after which a contact
+    counts as touchdown). ``swing_height`` [m]: the bump, 0.10 m as the thesis; ``swing_width``:
+    the Gaussian's σ as a fraction of T (the thesis gives none; T/4 keeps the swing foot's peak
+    vertical acceleration near 12 m/s² at T = 0.4 s, where T/6 asked for 40).
+    ``touchdown_force`` [N], ``settle_speed`` [m/s], ``descend_speed`` [m/s] (late touchdown).
+    QP (Eq. 65–71): ``com_kp`` [1/s²] (k_L; d_L critically damped), ``angular_damping`` [1/s]
+    (d_H; 0 is Eq. 69's Ḣ_des = 0), ``posture_kp`` (K_p of Eq. 71, K_d critically damped),
+    ``swing_kp`` (the swing sole's frame task), ``trunk_kp`` (the trunk's orientation), weights
+    ``w_linear`` (L̇_x, L̇_y), ``w_height`` (L̇_z), ``w_angular``, ``w_posture``, ``w_swing``,
+    ``w_trunk``, ``w_force``; ``sole_margin`` [m], how far the CoP keeps from the soles' edges.
+    ``swing``: ``"frame"`` or ``"ik"``. ``planner``: :class:`PlannerGains`; ``standing``:
+    the standing controller's gains.
+    """
+
+    step_duration: float = 0.4
+    swing_height: float = 0.10
+    swing_width: float = 0.25
+    lift_ramp: float = 0.2
+    touchdown_ramp: float = 0.02
+    touchdown_window: float = 0.5
+    touchdown_force: float = 30.0
+    descend_speed: float = 0.2
+    settle_time: float = 1.5
+    settle_speed: float = 0.02
+    com_kp: float = 30.0
+    angular_damping: float = 2.0
+    posture_kp: float = 30.0
+    swing_kp: float = 600.0
+    trunk_kp: float = 200.0
+    w_linear: float = 1e-1
+    w_height: float = 10.0
+    w_angular: float = 1e-2
+    w_posture: float = 1e-3
+    w_swing: float = 100.0
+    w_trunk: float = 10.0
+    w_force: float = 1e-7
+    sole_margin: float = 0.015
+    swing: str = "frame"
+    swing_components: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
+    planner: PlannerGains = field(default_factory=PlannerGains)
+    standing: StandingGains = field(default_factory=StandingGains)
+
+    def __post_init__(self) -> None:
+        if self.swing not in SWING_MODES:
+            raise ParameterError(f"swing must be one of {SWING_MODES}, got {self.swing!r}")
+        for name in ("step_duration", "lift_ramp", "touchdown_ramp", "settle_time", "com_kp", "swing_kp"):
+            if not getattr(self, name) > 0:
+                raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
+        if not 0 < self.touchdown_window < 1:
+            raise ParameterError(f"touchdown_window must be in (0, 1), got {self.touchdown_window}")
+
+
+class SteppingStack:
+    """The Eq. 65–71 stack over both soles, whose contacts the phases remove and add."""
+
+    def __init__(self, robot: Robot, gains: SteppingGains, mu: float) -> None:
+        self.robot, self.gains, self.mu = robot, gains, mu
+        g = gains
+        self.state = ModelState(robot)
+        self.stack = stack = Stack(robot, [PlanarContact(robot, side, mu=mu, margin=g.sole_margin) for side in robot.feet])
+        stack.add_constraint(TorqueLimits())
+        stack.add_constraint(JointPositionLimits(horizon=g.standing.limit_horizon))
+        self.linear = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="xy", name="L_xy"), weight=g.w_linear)
+        self.height = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="z", name="L_z"), weight=g.w_height)
+        self.angular = stack.add(AngularMomentumTask(damping=g.angular_damping, name="H"), weight=g.w_angular)
+        self.posture = stack.add(PostureTask(PD(g.posture_kp), name="posture"), weight=g.w_posture)
+        base = robot.model.names[1]
+        self.trunk = stack.add(FrameOrientationTask(base, PD(g.trunk_kp), name="trunk"), weight=g.w_trunk)
+        for side in robot.feet:
+            stack.add(ForceRegularizationTask(side), weight=g.w_force)
+        self.swing_task: FrameTask | None = None
+        self.qp = WeightedQP(on_failure="previous")
+
+    def lift(self, side: str, force: float) -> None:
+        """Ramp the swing sole's force out; it is removed after ``lift_ramp``."""
+        self.stack.remove_contact(side, ramp=self.gains.lift_ramp, from_force=max(force, 0.0))
+
+    def track_swing(self, side: str, rotation: np.ndarray) -> FrameTask:
+        """The swing sole's frame task (position and orientation), once its contact is gone."""
+        law = PD(self.gains.swing_kp)
+        task = FrameTask(self.robot.foot(side).sole_frame, law, pin.SE3(rotation, np.zeros(3)),
+                         components=self.gains.swing_components, name="swing")
+        self.swing_task = self.stack.add(task, weight=self.gains.w_swing)
+        return self.swing_task
+
+    def land(self, side: str) -> None:
+        """Stop tracking the swing sole and add its contact with a force ramp."""
+        if self.swing_task is not None:
+            self.stack.remove(self.swing_task.name)
+            self.swing_task = None
+        self.stack.add_contact(PlanarContact(self.robot, side, mu=self.mu, margin=self.gains.sole_margin),
+                               ramp=self.gains.touchdown_ramp)
+        self.stack.add(ForceRegularizationTask(side), weight=self.gains.w_force)
+
+    def solve(self, t: float, q: np.ndarray, v: np.ndarray):
+        return self.qp.solve(self.stack.build(self.state.update(q, v), t))
+
+
+class Phase:
+    """One phase of the stepping controller: ``run`` returns the torques, the step record and the
+    next phase (itself to stay)."""
+
+    name = ""
+
+    def run(self, ctrl: "SteppingRecovery", t: float, q, v, m: Measurement):  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+class Standing(Phase):
+    """The standing controller in charge; the planner watches for a step."""
+
+    name = "standing"
+
+    def __init__(self, ctrl: "SteppingRecovery", home: np.ndarray, com_reference: np.ndarray | None, t: float) -> None:
+        g = ctrl.gains
+        self.controller = StandingPushRecovery(ctrl.robot, ctrl.approach, "hqp", g.standing, ctrl.mu, home=home,
+                                               dt=ctrl.dt)
+        if com_reference is not None:
+            self.controller.set_com_reference(com_reference)
+        self.since = t
+
+    def run(self, ctrl, t, q, v, m):
+        tau, info = self.controller.compute(q, v, m.cop, m.normal_force)
+        state = self.controller.state
+        step, margin = ctrl.planner.should_step(state, m.in_contact() or list(ctrl.robot.feet))
+        values = dict(info.values)
+        nxt: Phase = self
+        if step and len(m.in_contact()) == len(ctrl.robot.feet):
+            plan = ctrl.planner.plan(state, {side: foot.normal_force for side, foot in m.feet.items()})
+            nxt = Swing(ctrl, plan, t, m)
+        return tau, ctrl.record(info.solution, state, values, margin, None), nxt
+
+
+class Swing(Phase):
+    """Lift-off ramp, then single support with the swing sole on its Gaussian reference."""
+
+    name = "swing"
+
+    def __init__(self, ctrl: "SteppingRecovery", plan: StepPlan, t: float, m: Measurement) -> None:
+        g = ctrl.gains
+        self.plan, self.t0 = plan, t
+        s = ctrl.stepping
+        state = s.state
+        state.update(ctrl.state.q, ctrl.state.v)
+        com = state.com
+        stance_centre = ctrl.planner.polygon(state, [plan.stance]).mean(axis=0)
+        self.path = BezierCom(com[:2], stance_centre, plan.midpoint, com[2], g.lift_ramp + g.step_duration, t0=t)
+        self.swing = GaussianSwing(plan.start, plan.foothold, g.step_duration, g.swing_height,
+                                   width=g.swing_width * g.step_duration, t0=t + g.lift_ramp)
+        self.rotation = state.frame_placement(ctrl.planner.sole_frames[plan.swing]).rotation.copy()
+        s.posture.set_reference(ctrl.state.q[7:])
+        base = state.frame_placement(ctrl.robot.frame_id(ctrl.robot.model.names[1]))
+        s.trunk.set_reference(pin.SE3(_yaw_only(base.rotation), np.zeros(3)))
+        s.lift(plan.swing, m.feet[plan.swing].normal_force)
+        ctrl.steps.append({"t": t, "swing": plan.swing, "planned": plan.foothold.copy(), "start": plan.start.copy()})
+
+    def run(self, ctrl, t, q, v, m):
+        g, s, plan = ctrl.gains, ctrl.stepping, self.plan
+        c, dc, ddc = self.path.sample(t)
+        s.linear.set_reference(c, dc, ddc)
+        s.height.set_reference(c, dc, ddc)
+        elapsed = t - self.t0 - g.lift_ramp
+        if plan.swing not in s.stack.contacts and s.swing_task is None:
+            s.track_swing(plan.swing, self.rotation)
+        if s.swing_task is not None:
+            p, dp, ddp = self.swing.sample(t)
+            if elapsed > g.step_duration:  # late: keep descending until the foot lands
+                p = p.copy()
+                p[2] -= g.descend_speed * (elapsed - g.step_duration)
+                dp = np.array([0.0, 0.0, -g.descend_speed])
+            s.swing_task.set_reference(pin.SE3(self.rotation, p), np.r_[dp, np.zeros(3)], np.r_[ddp, np.zeros(3)])
+        solution = s.solve(t, q, v)
+        landed = elapsed >= g.touchdown_window * g.step_duration and m.feet[plan.swing].normal_force > g.touchdown_force
+        nxt: Phase = Landing(ctrl, self, t) if landed else self
+        return solution.tau, ctrl.record(solution, s.state, {}, np.nan, self), nxt
+
+
+class Landing(Phase):
+    """Double support at the new footholds until the CoM has settled."""
+
+    name = "landing"
+
+    def __init__(self, ctrl: "SteppingRecovery", swing: Swing, t: float) -> None:
+        s = ctrl.stepping
+        s.land(swing.plan.swing)
+        self.t0, self.plan, self.swing = t, swing.plan, swing
+        state = s.state
+        actual = state.frame_placement(ctrl.planner.sole_frames[swing.plan.swing]).translation.copy()
+        ctrl.steps[-1].update({"touchdown_t": t, "landed": actual})
+        self.centre = ctrl.planner.polygon(state, list(ctrl.robot.feet)).mean(axis=0)
+        c = state.com
+        self.path = BezierCom(c[:2], c[:2], self.centre, c[2], 0.3, t0=t)
+        s.posture.set_reference(state.q[7:])
+
+    def run(self, ctrl, t, q, v, m):
+        g, s = ctrl.gains, ctrl.stepping
+        c, dc, ddc = self.path.sample(t)
+        s.linear.set_reference(c, dc, ddc)
+        s.height.set_reference(c, dc, ddc)
+        solution = s.solve(t, q, v)
+        state = s.state
+        elapsed = t - self.t0
+        settled = elapsed > g.touchdown_ramp + 0.2 and np.linalg.norm(state.com_velocity[:2]) < g.settle_speed
+        nxt: Phase = self
+        if settled or elapsed > g.settle_time:
+            reference = np.array([self.centre[0], self.centre[1], state.com[2]])
+            nxt = Standing(ctrl, state.q[7:].copy(), reference, t)
+            ctrl.stepping = SteppingStack(ctrl.robot, g, ctrl.mu)  # a fresh stack with both soles for the next step
+        return solution.tau, ctrl.record(solution, state, {}, np.nan, self), nxt
+
+
+def _yaw_only(rotation: np.ndarray) -> np.ndarray:
+    """The rotation about z alone (the trunk kept upright, its heading kept)."""
+    yaw = np.arctan2(rotation[1, 0], rotation[0, 0])
+    return pin.utils.rotate("z", yaw)
+
+
+class SteppingRecovery(Controller):
+    """Standing push recovery that steps when standing is not enough (module docstring).
+
+    Args:
+        robot: a floating-base biped with two feet.
+        gains: :class:`SteppingGains`.
+        approach: the standing controller's Ḣ_y approach (1 or 2).
+        mu: friction coefficient.
+        dt: control period [s].
+    """
+
+    log_names = STANDING_LOG + ("phase", "when_margin", "when_cop_x", "when_cop_y", "where_cop_x", "where_cop_y",
+                                "capture_x", "capture_y", "swing_ref_x", "swing_ref_y", "swing_ref_z")
+
+    def __init__(self, robot: Robot, gains: SteppingGains | None = None, approach: int = 2, mu: float = 0.9,
+                 dt: float = 1e-3) -> None:
+        if not robot.floating_base or len(robot.feet) != 2:
+            raise ParameterError(f"{robot.name}: stepping needs a floating-base biped with two feet")
+        self.robot, self.gains, self.approach, self.mu, self.dt = robot, gains or SteppingGains(), approach, mu, dt
+        self.planner = StepPlanner(robot, self.gains.planner)
+        self.stepping = SteppingStack(robot, self.gains, mu)
+        self.steps: list[dict] = []
+        home = robot.nominal_configuration()[7:]
+        self.phase: Phase = Standing(self, home, None, 0.0)
+
+    @property
+    def state(self) -> ModelState:
+        phase = self.phase
+        return phase.controller.state if isinstance(phase, Standing) else self.stepping.state
+
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
+        tau, info, self.phase = self.phase.run(self, t, q, v, measurement)
+        return tau, info
+
+    def record(self, solution, state: ModelState, values: dict, margin: float, phase: Phase | None) -> StepInfo:
+        """The step record: the standing values, the planner's CoPs, the swing reference, markers."""
+        when, where, capture = self.planner.cops(state)
+        out = {name: values.get(name, np.nan) for name in STANDING_LOG}
+        current = phase if phase is not None else self.phase
+        out.update({"phase": float(PHASES.get(getattr(current, "name", "standing"), 0)), "when_margin": margin,
+                    "when_cop_x": when[0], "when_cop_y": when[1], "where_cop_x": where[0], "where_cop_y": where[1],
+                    "capture_x": capture[0], "capture_y": capture[1]})
+        reference = np.full(3, np.nan)
+        markers = {"capture": np.array([[capture[0], capture[1], 0.0]])}
+        com_reference = None
+        if isinstance(current, (Swing, Landing)):
+            plan = current.plan
+            markers["foothold"] = plan.foothold[None]
+            path = current.path if isinstance(current, Swing) else current.swing.path
+            times = np.linspace(path.t0, path.t0 + path.duration, 20)
+            markers["com_path"] = np.array([path.sample(t)[0] for t in times])
+            swing = current.swing.swing if isinstance(current, Landing) else current.swing
+            times = np.linspace(swing.t0, swing.t0 + swing.duration, 20)
+            markers["swing_path"] = np.array([swing.sample(t)[0] for t in times])
+            com_reference = self.stepping.linear.position.copy()
+            if self.stepping.swing_task is not None:
+                reference = self.stepping.swing_task.reference.translation.copy()
+        out.update({"swing_ref_x": reference[0], "swing_ref_y": reference[1], "swing_ref_z": reference[2]})
+        if com_reference is None and isinstance(self.phase, Standing):
+            com_reference = self.phase.controller.com_reference.copy()
+        return StepInfo(solution, out, com_reference, markers)

@@ -1,0 +1,97 @@
+"""The stepping controller's planner (Eq. 61-64 on hand-built states, the swing leg from the push
+direction, reach clipping) and its contact switching (single-support solutions against the
+equations of motion and the wrench cone, the swing foot carrying no force)."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import robots
+from scenarios.controllers.step_planner import PlannerGains, StepPlanner
+from scenarios.controllers.stepping import SteppingGains, SteppingStack
+from test_solvers import check_physics
+from wbc import ModelState
+from wbc.errors import ParameterError
+
+
+def _moving(robot, velocity):
+    """The nominal stance with the whole robot moving at ``velocity`` (world, m/s): the base twist."""
+    state = ModelState(robot)
+    q = robot.nominal_configuration()
+    v = np.zeros(robot.nv)
+    v[:3] = velocity  # the base is upright: local axes are world axes
+    return state.update(q, v)
+
+
+def test_the_planner_steps_only_when_the_damped_cop_leaves_the_support(huron):
+    planner = StepPlanner(huron, PlannerGains())
+    still = _moving(huron, [0.0, 0.0, 0.0])
+    step, margin = planner.should_step(still, ["left", "right"])
+    assert not step and margin > 0.04  # the CoM is 6 mm ahead of the ankles, inside the soles
+    slow = _moving(huron, [0.1, 0.0, 0.0])
+    assert not planner.should_step(slow, ["left", "right"])[0]
+    fast = _moving(huron, [0.6, 0.0, 0.0])
+    step, margin = planner.should_step(fast, ["left", "right"])
+    assert step and margin < 0
+    # Eq. 63 by hand: p_x = c_x + c_z d_l L_x / (m g) (no angular momentum in a pure translation)
+    when = planner.cops(fast)[0]
+    expected = fast.com[0] + fast.com[2] * 6.0 * fast.momentum[0] / (huron.mass * 9.81)
+    assert when[0] == pytest.approx(expected) and when[1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
+    planner = StepPlanner(huron, PlannerGains())
+    loads = {"left": 150.0, "right": 210.0}
+    forward = planner.plan(_moving(huron, [0.6, 0.0, 0.0]), loads)
+    assert forward.swing == "left" and forward.stance == "right"  # forward: the less loaded foot
+    assert forward.foothold[0] > forward.start[0] + 0.1
+    assert forward.foothold[1] == pytest.approx(forward.start[1], abs=1e-9)  # not narrower than the stance
+    left = planner.plan(_moving(huron, [0.1, 0.5, 0.0]), loads)
+    right = planner.plan(_moving(huron, [0.1, -0.5, 0.0]), loads)
+    assert left.swing == "left" and right.swing == "right"  # a push to the left steps the left foot
+    assert left.foothold[1] > left.stance_position[1] + 0.15 and right.foothold[1] < right.stance_position[1] - 0.15
+    huge = planner.plan(_moving(huron, [5.0, 0.0, 0.0]), loads)
+    centre = (huron.foot("left").sole.front - huron.foot("left").sole.back) / 2
+    assert huge.foothold[0] + centre == pytest.approx(huge.stance_position[0] + centre + 0.35)  # max_step
+    wide = planner.plan(_moving(huron, [0.0, 5.0, 0.0]), loads)
+    assert wide.foothold[1] - wide.stance_position[1] == pytest.approx(0.35)  # max_width
+    assert np.allclose(forward.midpoint, 0.5 * (forward.foothold[:2] + forward.stance_position[:2]) + [centre, 0.0])
+    with pytest.raises(ParameterError, match="planner"):
+        PlannerGains(planner="oracle")
+
+
+@pytest.mark.parametrize("name", ["huron_bent", "talos_legs"])
+def test_single_support_after_a_lift_off_ramp(name):
+    """The stepping stack lifts a sole with a force ramp: its normal force stays under the bound,
+    then its force block and rows are gone; single-support solutions meet the equations of motion
+    and the stance sole's wrench cone while the swing sole follows its frame task."""
+    robot = robots.load(name)
+    gains = SteppingGains()
+    s = SteppingStack(robot, gains, 0.9)
+    q = robot.nominal_configuration()
+    v = np.zeros(robot.nv)
+    state = s.state.update(q, v)
+    s.linear.set_reference(state.com.copy())
+    s.height.set_reference(state.com.copy())
+    s.posture.set_reference(q[7:])
+    start = s.solve(0.0, q, v).normal_force("left")
+    s.lift("left", start)
+    dt, ramp = 0.01, gains.lift_ramp  # the ramp starts at the first build after lift(), t = dt
+    for k in range(1, int(round(ramp / dt)) + 1):
+        solution = s.solve(k * dt, q, v)
+        assert solution.normal_force("left") <= start * (1 - (k - 1) * dt / ramp) + 1e-6
+    assert solution.normal_force("left") < 0.06 * start
+    solution = s.solve(ramp + dt, q, v)
+    assert "left" not in solution.problem.contacts and "f:left" not in solution.layout
+    rotation = s.state.frame_placement(robot.frame_id(robot.foot("left").sole_frame)).rotation.copy()
+    task = s.track_swing("left", rotation)
+    target = s.state.frame_placement(robot.frame_id(robot.foot("left").sole_frame)).translation + [0.0, 0.0, 0.05]
+    task.set_reference(pin.SE3(rotation, target))
+    solution = s.solve(ramp + 2 * dt, q, v)
+    assert solution.ok
+    check_physics(robot, s.state, [s.stack.contacts["right"]], solution)
+    sole = s.state.frame(robot.frame_id(robot.foot("left").sole_frame))
+    assert (sole.jacobian @ solution.qdd + sole.drift)[2] > 1.0  # the swing sole accelerates upwards
+    s.land("left")
+    solution = s.solve(ramp + 3 * dt, q, v)
+    assert "left" in solution.problem.contacts and solution.normal_force("left") <= 1e-6  # the touchdown ramp starts at 0
