@@ -25,7 +25,7 @@ from wbc.balance import capture_point, damped_momentum_cop, polygon_margin, supp
 from wbc.errors import ParameterError
 from wbc.state import ModelState
 
-PLANNERS = ("momentum", "capture_point")
+PLANNERS = ("momentum", "capture_point", "predicted_capture")
 
 
 @dataclass(frozen=True)
@@ -39,11 +39,13 @@ class PlannerGains:
     where_linear: float = 6.0
     where_angular: float = 2.0
     margin: float = 0.0
-    planner: str = "momentum"
+    planner: str = "predicted_capture"
     max_step: float = 0.35
     min_width: float = 0.15
     max_width: float = 0.35
     lateral_threshold: float = 0.1
+    swing_time: float = 0.3
+    capture_margin: float = 0.04
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:
@@ -103,27 +105,51 @@ class StepPlanner:
 
     def plan(self, state: ModelState, loads: dict[str, float]) -> StepPlan:
         """The step to take now; ``loads`` are the feet's measured normal forces [N]."""
-        g = self.gains
-        when, where, capture = self.cops(state)
-        target_centre = capture if g.planner == "capture_point" else where
         velocity = state.com_velocity
-        if abs(velocity[1]) > g.lateral_threshold * max(abs(velocity[0]), 1e-9) and abs(velocity[1]) > 0.02:
+        if abs(velocity[1]) > self.gains.lateral_threshold * max(abs(velocity[0]), 1e-9) and abs(velocity[1]) > 0.02:
             swing = "left" if velocity[1] > 0 else "right"
         else:
             swing = min(loads, key=loads.get)
         stance = next(side for side in self.robot.feet if side != swing)
         position = {side: state.frame_placement(fid).translation.copy() for side, fid in self.sole_frames.items()}
-        stance_centre = position[stance] + self._centre(state, stance)
-        centre = np.array(target_centre, float)
+        width = max(self.gains.min_width, (1.0 if swing == "left" else -1.0) * (position[swing][1] - position[stance][1]))
+        foothold, midpoint = self.foothold(state, swing, stance, width, self.gains.swing_time)
+        when, where, capture = self.cops(state)
+        return StepPlan(swing, stance, position[swing], foothold, position[stance], midpoint, when, where, capture)
+
+    def foothold(self, state: ModelState, swing: str, stance: str, width: float, remaining: float):
+        """The swing sole's target (its frame origin, world) and the new support's middle (x, y), for a
+        touchdown ``remaining`` seconds from now, the soles at least ``width`` apart laterally."""
+        g = self.gains
+        _, where, capture = self.cops(state)
+        stance_position = state.frame_placement(self.sole_frames[stance]).translation
+        stance_centre = stance_position + self._centre(state, stance)
+        if g.planner == "capture_point":
+            centre = np.array(capture, float)
+        elif g.planner == "momentum":
+            centre = np.array(where, float)
+        else:
+            centre = self.predicted_capture(state, stance, capture, remaining)
         centre[0] = np.clip(centre[0], stance_centre[0] - g.max_step, stance_centre[0] + g.max_step)
         side = 1.0 if swing == "left" else -1.0
-        width = max(g.min_width, side * (position[swing][1] - position[stance][1]))  # never narrower than now
         lateral = np.clip(side * (centre[1] - stance_centre[1]), width, max(width, g.max_width))
         centre[1] = stance_centre[1] + side * lateral
-        foothold = np.array([centre[0], centre[1], position[swing][2]]) - self._centre(state, swing)
-        foothold[2] = position[swing][2]
-        midpoint = 0.5 * (centre + stance_centre[:2])
-        return StepPlan(swing, stance, position[swing], foothold, position[stance], midpoint, when, where, capture)
+        foothold = np.array([centre[0], centre[1], 0.0]) - self._centre(state, swing)
+        foothold[2] = stance_position[2]
+        return foothold, 0.5 * (centre + stance_centre[:2])
+
+    def predicted_capture(self, state: ModelState, stance: str, capture: np.ndarray, remaining: float) -> np.ndarray:
+        """The capture point at touchdown, ``remaining`` seconds from now, with the CoP held on the stance sole
+        at the point nearest the capture point (the linear inverted pendulum: ξ(T) = p + (ξ₀ − p) e^{ωT}),
+        moved ``capture_margin`` further along the way it goes."""
+        polygon = self.polygon(state, [stance])
+        lo, hi = polygon.min(axis=0), polygon.max(axis=0)
+        cop = np.clip(capture, lo, hi)
+        omega = np.sqrt(9.81 / state.com[2])
+        predicted = cop + (capture - cop) * np.exp(omega * max(remaining, 0.0))
+        direction = predicted - cop
+        norm = np.linalg.norm(direction)
+        return predicted + (self.gains.capture_margin * direction / norm if norm > 1e-9 else 0.0)
 
     def _centre(self, state: ModelState, side: str) -> np.ndarray:
         """The sole centre's offset from the sole frame origin, world axes."""

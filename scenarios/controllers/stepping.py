@@ -18,7 +18,8 @@ The controller is a sequence of phases with explicit transitions:
   bent towards the stance sole (:class:`wbc.trajectories.BezierCom`), and the swing sole the
   Gaussian swing to the foothold (:class:`wbc.trajectories.GaussianSwing`). Touchdown is the
   swing foot's measured normal force rising above ``touchdown_force`` after ``touchdown_window``
-  of the swing: early touchdown is accepted where it happens; if the foot has not landed when
+  of the swing, with the sole within ``touchdown_height`` of the ground (in the air the ankle
+  sensor reads the foot's own inertia, 30 N on Talos in a fast swing): early touchdown is accepted where it happens; if the foot has not landed when
   the swing ends, its reference keeps descending at ``descend_speed`` until it does.
 * :class:`Landing`: the swing foot's contact is added with a force ramp (``touchdown_ramp``),
   the CoM reference holds the new support's middle, and once the CoM has slowed below
@@ -39,7 +40,7 @@ angle (the same reason as the standing controller's trunk feedback).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -79,13 +80,14 @@ class SteppingGains:
     the standing controller's gains.
     """
 
-    step_duration: float = 0.4
+    step_duration: float = 0.3
     swing_height: float = 0.10
     swing_width: float = 0.25
-    lift_ramp: float = 0.2
+    lift_ramp: float = 0.03
     touchdown_ramp: float = 0.02
     touchdown_window: float = 0.5
     touchdown_force: float = 30.0
+    touchdown_height: float = 0.02
     descend_speed: float = 0.2
     settle_time: float = 1.5
     settle_speed: float = 0.02
@@ -103,6 +105,9 @@ class SteppingGains:
     w_force: float = 1e-7
     sole_margin: float = 0.015
     swing: str = "frame"
+    single_support_com: str = "hold"
+    replan: bool = True
+    replan_until: float = 0.5
     swing_components: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
     planner: PlannerGains = field(default_factory=PlannerGains)
     standing: StandingGains = field(default_factory=StandingGains)
@@ -184,6 +189,8 @@ class Standing(Phase):
                                                dt=ctrl.dt)
         if com_reference is not None:
             self.controller.set_com_reference(com_reference)
+        if ctrl.stepping.state.step:  # the loop reads the active state before the next step
+            self.controller.state.update(ctrl.stepping.state.q, ctrl.stepping.state.v)
         self.since = t
 
     def run(self, ctrl, t, q, v, m):
@@ -215,6 +222,9 @@ class Swing(Phase):
         self.swing = GaussianSwing(plan.start, plan.foothold, g.step_duration, g.swing_height,
                                    width=g.swing_width * g.step_duration, t0=t + g.lift_ramp)
         self.rotation = state.frame_placement(ctrl.planner.sole_frames[plan.swing]).rotation.copy()
+        self.hold = com.copy()
+        side = 1.0 if plan.swing == "left" else -1.0
+        self.width = max(g.planner.min_width, side * (plan.start[1] - plan.stance_position[1]))
         s.posture.set_reference(ctrl.state.q[7:])
         base = state.frame_placement(ctrl.robot.frame_id(ctrl.robot.model.names[1]))
         s.trunk.set_reference(pin.SE3(_yaw_only(base.rotation), np.zeros(3)))
@@ -224,11 +234,18 @@ class Swing(Phase):
     def run(self, ctrl, t, q, v, m):
         g, s, plan = ctrl.gains, ctrl.stepping, self.plan
         c, dc, ddc = self.path.sample(t)
+        if g.single_support_com == "hold":  # decelerate: the CoP goes to the edge of the stance sole
+            c, dc, ddc = self.hold, np.zeros(3), np.zeros(3)
         s.linear.set_reference(c, dc, ddc)
         s.height.set_reference(c, dc, ddc)
         elapsed = t - self.t0 - g.lift_ramp
         if plan.swing not in s.stack.contacts and s.swing_task is None:
             s.track_swing(plan.swing, self.rotation)
+        if g.replan and 0.0 <= elapsed < g.replan_until * g.step_duration:  # the push may still be acting
+            remaining = g.step_duration - elapsed
+            foothold, midpoint = ctrl.planner.foothold(s.state, plan.swing, plan.stance, self.width, remaining)
+            self.swing = replace(self.swing, end=foothold)
+            self.plan = plan = replace(plan, foothold=foothold, midpoint=midpoint)
         if s.swing_task is not None:
             p, dp, ddp = self.swing.sample(t)
             if elapsed > g.step_duration:  # late: keep descending until the foot lands
@@ -237,7 +254,9 @@ class Swing(Phase):
                 dp = np.array([0.0, 0.0, -g.descend_speed])
             s.swing_task.set_reference(pin.SE3(self.rotation, p), np.r_[dp, np.zeros(3)], np.r_[ddp, np.zeros(3)])
         solution = s.solve(t, q, v)
-        landed = elapsed >= g.touchdown_window * g.step_duration and m.feet[plan.swing].normal_force > g.touchdown_force
+        height = s.state.frame_placement(ctrl.planner.sole_frames[plan.swing]).translation[2] - plan.foothold[2]
+        landed = (elapsed >= g.touchdown_window * g.step_duration and height < g.touchdown_height
+                  and m.feet[plan.swing].normal_force > g.touchdown_force)
         nxt: Phase = Landing(ctrl, self, t) if landed else self
         return solution.tau, ctrl.record(solution, s.state, {}, np.nan, self), nxt
 
@@ -272,6 +291,8 @@ class Landing(Phase):
         if settled or elapsed > g.settle_time:
             reference = np.array([self.centre[0], self.centre[1], state.com[2]])
             nxt = Standing(ctrl, state.q[7:].copy(), reference, t)
+            # should its first QP fail, the standing controller holds this step's torques
+            nxt.controller.qp._last = solution
             ctrl.stepping = SteppingStack(ctrl.robot, g, ctrl.mu)  # a fresh stack with both soles for the next step
         return solution.tau, ctrl.record(solution, state, {}, np.nan, self), nxt
 
