@@ -11,16 +11,20 @@ from scenarios.controllers.step_planner import PlannerGains, StepPlanner
 from scenarios.controllers.stepping import SteppingGains, SteppingStack
 from test_solvers import check_physics
 from wbc import ModelState
+from wbc.balance import capture_point, nearest_in_polygon
 from wbc.errors import ParameterError
 
 
-def _moving(robot, velocity):
+def _qv(robot, velocity):
     """The nominal stance with the whole robot moving at ``velocity`` (world, m/s): the base twist."""
-    state = ModelState(robot)
     q = robot.nominal_configuration()
     v = np.zeros(robot.nv)
     v[:3] = velocity  # the base is upright: local axes are world axes
-    return state.update(q, v)
+    return q, v
+
+
+def _moving(robot, velocity):
+    return ModelState(robot).update(*_qv(robot, velocity))
 
 
 def test_the_planner_steps_only_when_the_damped_cop_leaves_the_support(huron):
@@ -40,7 +44,7 @@ def test_the_planner_steps_only_when_the_damped_cop_leaves_the_support(huron):
 
 
 def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
-    planner = StepPlanner(huron, PlannerGains())
+    planner = StepPlanner(huron, PlannerGains(planner="momentum"))  # the foothold at Eq. 63-64's CoP
     loads = {"left": 150.0, "right": 210.0}
     forward = planner.plan(_moving(huron, [0.6, 0.0, 0.0]), loads)
     assert forward.swing == "left" and forward.stance == "right"  # forward: the less loaded foot
@@ -60,6 +64,31 @@ def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
         PlannerGains(planner="oracle")
 
 
+def test_the_predicted_capture_point_by_hand(huron):
+    """The default foothold: the capture point T from now with the CoP held at the stance sole's
+    point nearest it, ξ(T) = p + (ξ₀ − p) e^{ωT}, moved ``capture_margin`` further on."""
+    gains = PlannerGains()
+    planner = StepPlanner(huron, gains)
+    sole = huron.foot("right").sole
+    for speed in (0.6, 1.2):  # the capture point inside the stance sole along x, then past its toe
+        state = _moving(huron, [speed, 0.0, 0.0])
+        xi = planner.cops(state)[2]
+        origin = state.frame_placement(planner.sole_frames["right"]).translation
+        cop = np.clip(xi, origin[:2] + [-sole.back, -sole.half_width], origin[:2] + [sole.front, sole.half_width])
+        grown = cop + (xi - cop) * np.exp(np.sqrt(9.81 / state.com[2]) * 0.3)
+        expected = grown + gains.capture_margin * (grown - cop) / np.linalg.norm(grown - cop)
+        assert planner.predicted_capture(state, "right", xi, 0.3) == pytest.approx(expected)
+        assert expected[1] > 0.05  # with the CoM between the feet it falls towards the swing side
+        if speed < 1.0:
+            assert xi[0] < origin[0] + sole.front and expected[0] == pytest.approx(xi[0], abs=1e-3)
+        else:
+            assert expected[0] > xi[0] + 0.1
+        # the swing sole's centre goes there (laterally within the reach)
+        foothold, _ = planner.foothold(state, "left", "right", 0.155, 0.3)
+        assert foothold[0] + (sole.front - sole.back) / 2 == pytest.approx(min(expected[0], origin[0] + (
+            sole.front - sole.back) / 2 + gains.max_step))
+
+
 @pytest.mark.parametrize("name", ["huron_bent", "talos_legs"])
 def test_single_support_after_a_lift_off_ramp(name):
     """The stepping stack lifts a sole with a force ramp: its normal force stays under the bound,
@@ -74,24 +103,48 @@ def test_single_support_after_a_lift_off_ramp(name):
     s.linear.set_reference(state.com.copy())
     s.height.set_reference(state.com.copy())
     s.posture.set_reference(q[7:])
-    start = s.solve(0.0, q, v).normal_force("left")
+    start = s.solve(0.0).normal_force("left")
     s.lift("left", start)
-    dt, ramp = 0.01, gains.lift_ramp  # the ramp starts at the first build after lift(), t = dt
-    for k in range(1, int(round(ramp / dt)) + 1):
-        solution = s.solve(k * dt, q, v)
+    ramp = gains.lift_ramp
+    dt = ramp / 10  # the ramp starts at the first build after lift(), t = dt
+    for k in range(1, 11):
+        solution = s.solve(k * dt)
         assert solution.normal_force("left") <= start * (1 - (k - 1) * dt / ramp) + 1e-6
-    assert solution.normal_force("left") < 0.06 * start
-    solution = s.solve(ramp + dt, q, v)
+    assert solution.normal_force("left") < 0.11 * start
+    solution = s.solve(ramp + 1.5 * dt)
     assert "left" not in solution.problem.contacts and "f:left" not in solution.layout
     rotation = s.state.frame_placement(robot.frame_id(robot.foot("left").sole_frame)).rotation.copy()
     task = s.track_swing("left", rotation)
     target = s.state.frame_placement(robot.frame_id(robot.foot("left").sole_frame)).translation + [0.0, 0.0, 0.05]
     task.set_reference(pin.SE3(rotation, target))
-    solution = s.solve(ramp + 2 * dt, q, v)
+    solution = s.solve(ramp + 2.5 * dt)
     assert solution.ok
     check_physics(robot, s.state, [s.stack.contacts["right"]], solution)
     sole = s.state.frame(robot.frame_id(robot.foot("left").sole_frame))
     assert (sole.jacobian @ solution.qdd + sole.drift)[2] > 1.0  # the swing sole accelerates upwards
     s.land("left")
-    solution = s.solve(ramp + 3 * dt, q, v)
+    solution = s.solve(ramp + 3.5 * dt)
     assert "left" in solution.problem.contacts and solution.normal_force("left") <= 1e-6  # the touchdown ramp starts at 0
+
+
+def test_the_capture_point_reference_asks_for_the_cop_that_slows_it_most(huron):
+    """In single support L̇_xy_des = m ω² (c − p), p the stance sole's point nearest the capture point
+    (its toe for a fast forward CoM); after touchdown p also pulls the capture point to the goal."""
+    s = SteppingStack(huron, SteppingGains(), 0.9)
+    state = s.state.update(*_qv(huron, [1.2, 0.0, 0.0]))
+    planner = StepPlanner(huron, PlannerGains())
+    margin = 0.015
+    sole = planner.polygon(state, ["right"], margin)
+    s.follow_capture_point(sole, None, 0.0, state.com[2])
+    omega2 = 9.81 / state.com[2]
+    cop = nearest_in_polygon(capture_point(state.com, state.com_velocity), sole)
+    toe = state.frame_placement(planner.sole_frames["right"]).translation[0] + huron.foot("right").sole.front - margin
+    assert cop[0] == pytest.approx(toe)
+    desired = s.linear.desired_rate(state)[:3]
+    assert desired[:2] == pytest.approx(huron.mass * omega2 * (state.com[:2] - cop))
+    both = planner.polygon(state, ["left", "right"], margin)
+    goal = both.mean(axis=0)
+    s.follow_capture_point(both, goal, 3.0, state.com[2])
+    xi = capture_point(state.com, state.com_velocity)
+    pulled = nearest_in_polygon(xi + 3.0 / np.sqrt(omega2) * (xi - goal), both)
+    assert s.linear.desired_rate(state)[:2] == pytest.approx(huron.mass * omega2 * (state.com[:2] - pulled))

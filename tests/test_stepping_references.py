@@ -4,7 +4,7 @@ continuity, velocities and accelerations against finite differences), and Eq. 61
 import numpy as np
 import pytest
 
-from wbc.balance import capture_point, damped_momentum_cop, polygon_margin, support_polygon
+from wbc.balance import capture_point, damped_momentum_cop, nearest_in_polygon, polygon_margin, support_polygon
 from wbc.errors import ParameterError, StateError
 from wbc.trajectories import BezierCom, GaussianSwing, quintic
 
@@ -86,3 +86,26 @@ def test_polygon_margin():
     assert polygon_margin([0.9, 0.5], square) == pytest.approx(0.1)
     assert polygon_margin([1.3, 0.5], square) == pytest.approx(-0.3)
     assert polygon_margin([1.3, 1.4], square) == pytest.approx(-0.5)
+    with pytest.raises(StateError, match="3 points"):
+        support_polygon(np.zeros((2, 3)))
+
+
+def test_nearest_point_of_a_polygon():
+    square = support_polygon(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]))
+    assert np.allclose(nearest_in_polygon([0.3, 0.6], square), [0.3, 0.6])  # inside: itself
+    assert np.allclose(nearest_in_polygon([1.4, 0.5], square), [1.0, 0.5])  # past an edge: its foot
+    assert np.allclose(nearest_in_polygon([1.5, -2.0], square), [1.0, 0.0])  # past a corner: the corner
+    diamond = support_polygon(np.array([[1, 0], [0, 1], [-1, 0], [0, -1]]))
+    assert np.allclose(nearest_in_polygon([1.0, 1.0], diamond), [0.5, 0.5])
+
+
+def test_a_retargeted_swing_bends_without_a_jump():
+    swing = GaussianSwing([0.0, 0.09, 0.0], [0.10, 0.12, -0.02], duration=0.3, height=0.05, t0=1.0)
+    t = 1.1
+    bent = swing.retarget(np.array([0.30, 0.20, -0.02]), t)
+    assert np.allclose(bent.sample(t)[0], swing.sample(t)[0], atol=1e-12)  # no position jump now
+    assert np.allclose(bent.sample(1.3)[0], [0.30, 0.20, -0.02], atol=1e-12)  # the new end, exactly
+    assert bent.sample(1.2)[0][0] > swing.sample(1.2)[0][0] + 0.05  # and on the way there
+    assert np.allclose(swing.retarget(np.array([0.2, 0.1, 0.0]), 0.5).start, swing.start)  # before lift-off
+    assert np.allclose(swing.retarget(np.array([0.2, 0.1, 0.0]), 2.0).sample(2.0)[0], [0.2, 0.1, 0.0])
+    _check_derivatives(bent.sample, 1.0, 0.3)

@@ -68,6 +68,25 @@ def support_polygon(points: np.ndarray) -> np.ndarray:
     return xy[ConvexHull(xy).vertices]
 
 
+def nearest_in_polygon(point: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """The point of a convex counter-clockwise polygon nearest to ``point`` (x, y): the point itself
+    when inside, else its projection on the boundary."""
+    p = np.asarray(point, float)[:2]
+    if polygon_margin(p, polygon) >= 0:
+        return p.copy()
+    best, best_distance = p, math.inf
+    k = len(polygon)
+    for i in range(k):
+        a, b = polygon[i], polygon[(i + 1) % k]
+        edge = b - a
+        u = min(max(((p - a) @ edge) / (edge @ edge), 0.0), 1.0)
+        candidate = a + u * edge
+        distance = float(np.linalg.norm(p - candidate))
+        if distance < best_distance:
+            best, best_distance = candidate, distance
+    return np.array(best, float)
+
+
 def polygon_margin(point: np.ndarray, polygon: np.ndarray) -> float:
     """Signed distance [m] from a point (x, y) to a convex counter-clockwise polygon's edge:
     positive inside, negative outside."""

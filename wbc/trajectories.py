@@ -146,3 +146,20 @@ class GaussianSwing:
         acceleration = step * rate_dot
         acceleration[2] += bump * ddg if moving else 0.0
         return position, velocity, acceleration
+
+    def retarget(self, end: np.ndarray, t: float) -> "GaussianSwing":
+        """The same swing ending at ``end`` instead, its position at time ``t`` unchanged: the start is
+        moved so that start + (end − start)·share(t) is where the reference is now, so a foothold
+        re-planned during the swing bends the reference without a jump (its velocity changes by
+        (Δend − Δstart)·rate(t)). At or after the end there is no swing left to bend: the reference
+        moves to ``end``."""
+        (end,) = _points(end, size=3)
+        tau = t - self.t0
+        if tau <= 0.0:
+            return GaussianSwing(self.start, end, self.duration, self.height, self.width, self.t0)
+        if tau >= self.duration:
+            return GaussianSwing(end, end, self.duration, self.height, self.width, self.t0)
+        share = (self._integral(tau) - self._g0 * tau) / self._total
+        baseline = self.start + (self.end - self.start) * share
+        start = (baseline - end * share) / (1.0 - share)
+        return GaussianSwing(start, end, self.duration, self.height, self.width, self.t0)

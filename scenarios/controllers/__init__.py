@@ -29,7 +29,7 @@ register_controller("momentum", _momentum, lambda s: f"approach {s.approach}, so
 register_controller("lqr", _lqr, "joint-space LQR")
 register_controller("stephens", lambda s, r, dt: _lqr(s, r, dt, stephens=True), "Stephens integral CoP control")
 register_controller("stepping", lambda s, r, dt: SteppingRecovery(r, s.stepping, s.approach, s.mu, dt),
-                    lambda s: f"stepping ({(s.stepping or SteppingGains()).swing} swing), approach {s.approach}")
+                    lambda s: f"stepping, approach {s.approach}")
 
 __all__ = ["CONTROLLERS", "JointSpaceLQR", "LqrGains", "StandingGains", "StandingPushRecovery", "SteppingGains",
            "SteppingRecovery", "build_controller", "controller_names", "register_controller"]

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.description import SoleRectangle
 from wbc.balance import capture_point, damped_momentum_cop, polygon_margin, support_polygon
 from wbc.errors import ParameterError
 from wbc.state import ModelState
@@ -89,12 +90,15 @@ class StepPlanner:
         where = damped_momentum_cop(state.com, state.momentum, state.mass, g.where_linear, g.where_angular)
         return when, where, capture_point(state.com, state.com_velocity)
 
-    def polygon(self, state: ModelState, sides) -> np.ndarray:
-        """The support polygon of the soles on ``sides``."""
+    def polygon(self, state: ModelState, sides, margin: float = 0.0) -> np.ndarray:
+        """The support polygon of the soles on ``sides``, each sole shrunk by ``margin`` [m]."""
         corners = []
         for side in sides:
             placement = state.frame_placement(self.sole_frames[side])
-            corners.extend(placement.act(c) for c in self.robot.foot(side).sole.corners())
+            sole = self.robot.foot(side).sole
+            if margin:
+                sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
+            corners.extend(placement.act(c) for c in sole.corners())
         return support_polygon(np.array(corners))
 
     def should_step(self, state: ModelState, sides) -> tuple[bool, float]:
@@ -103,10 +107,14 @@ class StepPlanner:
         margin = polygon_margin(when, self.polygon(state, sides))
         return margin < -self.gains.margin, margin
 
-    def plan(self, state: ModelState, loads: dict[str, float]) -> StepPlan:
-        """The step to take now; ``loads`` are the feet's measured normal forces [N]."""
+    def plan(self, state: ModelState, loads: dict[str, float], swing: str | None = None) -> StepPlan:
+        """The step to take now; ``loads`` are the feet's measured normal forces [N]; ``swing`` imposes
+        the swing foot (the trailing foot of a second step)."""
         velocity = state.com_velocity
-        if abs(velocity[1]) > self.gains.lateral_threshold * max(abs(velocity[0]), 1e-9) and abs(velocity[1]) > 0.02:
+        if swing is not None:
+            if swing not in self.sole_frames:
+                raise ParameterError(f"no foot {swing!r}; feet are {sorted(self.sole_frames)}")
+        elif abs(velocity[1]) > self.gains.lateral_threshold * max(abs(velocity[0]), 1e-9) and abs(velocity[1]) > 0.02:
             swing = "left" if velocity[1] > 0 else "right"
         else:
             swing = min(loads, key=loads.get)

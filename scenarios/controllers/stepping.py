@@ -32,10 +32,10 @@ following from the dynamics: w₁‖L̇_des − L̇‖² with L̇_des = m(k_L(c_
 (Eq. 66–67), w₂‖Ḣ_des − Ḣ‖² with Ḣ_des = −d_H H (Eq. 69 is d_H = 0), w₃‖θ̈_des − θ̈‖² with θ̈_des
 from a PD on the joints (Eq. 71); contact, dynamics and friction (the soles' wrench cones,
 Eq. 65), torque and joint limits. Departures, each written in :class:`SteppingGains`: the swing
-sole tracked by a frame task in the same QP (``swing="frame"``, what TSID users do) or the
-joints by references from inverse kinematics (``swing="ik"``, the thesis's way, see
-:mod:`.swing_ik`); the trunk's orientation held by a frame task, because Ḣ_des alone fixes no
-angle (the same reason as the standing controller's trunk feedback).
+sole is tracked by a frame task in the same QP (what TSID users do) where the thesis gives the
+joints references from inverse kinematics, so that the swing foot's error is a task error the QP
+trades openly against the others; the trunk's orientation is held by a frame task, because Ḣ_des
+alone fixes no angle (the same reason as the standing controller's trunk feedback).
 """
 
 from __future__ import annotations
@@ -48,15 +48,16 @@ import pinocchio as pin
 from robots import Robot
 from tasks import (AngularMomentumTask, ForceRegularizationTask, FrameOrientationTask, FrameTask, JointPositionLimits,
                    LinearMomentumTask, PlanarContact, PostureTask, TorqueLimits)
-from wbc import PD, ModelState, Stack, WeightedQP
+from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.controller import Controller, Measurement, StepInfo
+from wbc.balance import GRAVITY, capture_point, nearest_in_polygon, polygon_margin
 from wbc.errors import ParameterError
 from wbc.trajectories import BezierCom, GaussianSwing
 
 from .standing import STANDING_LOG, StandingGains, StandingPushRecovery
 from .step_planner import PlannerGains, StepPlan, StepPlanner
 
-SWING_MODES = ("frame", "ik")
+SINGLE_SUPPORT_COM = ("capture", "hold", "bezier")
 PHASES = {"standing": 0, "swing": 1, "landing": 2}
 
 
@@ -67,27 +68,49 @@ class SteppingGains:
     Timing [s]: ``step_duration`` (T, the swing), ``lift_ramp`` and ``touchdown_ramp`` (the force
     ramps at lift-off and touchdown), ``settle_time`` (the most double support lasts before the
     standing controller returns), ``touchdown_window`` (the fraction of T after which a contact
-    counts as touchdown). ``swing_height`` [m]: the bump, 0.10 m as the thesis; ``swing_width``:
-    the Gaussian's σ as a fraction of T (the thesis gives none; T/4 keeps the swing foot's peak
-    vertical acceleration near 12 m/s² at T = 0.4 s, where T/6 asked for 40).
-    ``touchdown_force`` [N], ``settle_speed`` [m/s], ``descend_speed`` [m/s] (late touchdown).
+    counts as touchdown). ``swing_height`` [m]: the bump; 0.05 m where the thesis has 0.10 m,
+    because on HURON's 100 N m hips the 0.10 m bump in 0.3 s saturated the stance hip pitch
+    and tipped the trunk (bent-knee HURON, 150 N forward: falls with 0.10 m, stands with 0.05 m).
+    ``swing_width``: the Gaussian's σ as a fraction of T (the thesis gives none; T/4 keeps the
+    swing foot's peak vertical acceleration near 12 m/s² at T = 0.4 s, where T/6 asked for 40).
+    ``touchdown_depth`` [m]: the swing reference ends this far below the foothold, so that the
+    sole meets the ground while still descending (ending on it, the foot hovered a few mm above
+    the ground on its tracking error and touchdown came late or never).
+    ``touchdown_force`` [N], ``touchdown_height`` [m] (the sole must be this near the ground as
+    well), ``settle_speed`` [m/s], ``descend_speed`` [m/s] (late touchdown).
     QP (Eq. 65–71): ``com_kp`` [1/s²] (k_L; d_L critically damped), ``angular_damping`` [1/s]
     (d_H; 0 is Eq. 69's Ḣ_des = 0), ``posture_kp`` (K_p of Eq. 71, K_d critically damped),
     ``swing_kp`` (the swing sole's frame task), ``trunk_kp`` (the trunk's orientation), weights
     ``w_linear`` (L̇_x, L̇_y), ``w_height`` (L̇_z), ``w_angular``, ``w_posture``, ``w_swing``,
     ``w_trunk``, ``w_force``; ``sole_margin`` [m], how far the CoP keeps from the soles' edges.
-    ``swing``: ``"frame"`` or ``"ik"``. ``planner``: :class:`PlannerGains`; ``standing``:
-    the standing controller's gains.
+    ``solver``: ``"weighted"`` (Eq. 65's one weighted QP) or ``"hqp"`` (the momenta and the trunk
+    a level above the swing, the posture and the regularisation).
+    ``single_support_com``, the CoM reference from lift-off to the standing controller's return:
+    ``"capture"`` (default) drives the capture point: L̇_xy = m ω² (c − p) with p the stance
+    sole's point nearest the capture point in single support (the CoP that slows it most; the
+    planner's prediction assumes the same CoP) and, after touchdown, the CoP that brings the
+    capture point to the new support's middle at ``capture_gain`` [1/s], clipped to the support
+    (:meth:`SteppingStack.follow_capture_point`). A departure from Eq. 66–67's PD on a Bezier
+    path: that PD asked for CoPs outside the single stance sole, and the QP then met the other
+    tasks with large angular momentum rates that tipped the trunk. ``"bezier"`` is the thesis's
+    path (Talos legs fell with it at 150 N forward); ``"hold"`` keeps the reference at the CoM's
+    lift-off position.
+    ``replan``: re-plan the foothold from the current state during the first ``replan_until`` of
+    the swing (a fraction of T), while the push may still be acting; the swing reference bends to
+    the new foothold without a jump (:meth:`wbc.trajectories.GaussianSwing.retarget`).
+    ``swing_components``: the swing sole's frame-task components. ``planner``:
+    :class:`PlannerGains`; ``standing``: the standing controller's gains.
     """
 
     step_duration: float = 0.3
-    swing_height: float = 0.10
+    swing_height: float = 0.05
     swing_width: float = 0.25
     lift_ramp: float = 0.03
     touchdown_ramp: float = 0.02
     touchdown_window: float = 0.5
     touchdown_force: float = 30.0
     touchdown_height: float = 0.02
+    touchdown_depth: float = 0.02
     descend_speed: float = 0.2
     settle_time: float = 1.5
     settle_speed: float = 0.02
@@ -96,7 +119,7 @@ class SteppingGains:
     posture_kp: float = 30.0
     swing_kp: float = 600.0
     trunk_kp: float = 200.0
-    w_linear: float = 1e-1
+    w_linear: float = 1.0
     w_height: float = 10.0
     w_angular: float = 1e-2
     w_posture: float = 1e-3
@@ -104,8 +127,9 @@ class SteppingGains:
     w_trunk: float = 10.0
     w_force: float = 1e-7
     sole_margin: float = 0.015
-    swing: str = "frame"
-    single_support_com: str = "hold"
+    solver: str = "weighted"
+    single_support_com: str = "capture"
+    capture_gain: float = 3.0
     replan: bool = True
     replan_until: float = 0.5
     swing_components: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
@@ -113,11 +137,13 @@ class SteppingGains:
     standing: StandingGains = field(default_factory=StandingGains)
 
     def __post_init__(self) -> None:
-        if self.swing not in SWING_MODES:
-            raise ParameterError(f"swing must be one of {SWING_MODES}, got {self.swing!r}")
         for name in ("step_duration", "lift_ramp", "touchdown_ramp", "settle_time", "com_kp", "swing_kp"):
             if not getattr(self, name) > 0:
                 raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.solver not in ("weighted", "hqp"):
+            raise ParameterError(f"solver must be 'weighted' or 'hqp', got {self.solver!r}")
+        if self.single_support_com not in SINGLE_SUPPORT_COM:
+            raise ParameterError(f"single_support_com must be one of {SINGLE_SUPPORT_COM}, got {self.single_support_com!r}")
         if not 0 < self.touchdown_window < 1:
             raise ParameterError(f"touchdown_window must be in (0, 1), got {self.touchdown_window}")
 
@@ -132,16 +158,20 @@ class SteppingStack:
         self.stack = stack = Stack(robot, [PlanarContact(robot, side, mu=mu, margin=g.sole_margin) for side in robot.feet])
         stack.add_constraint(TorqueLimits())
         stack.add_constraint(JointPositionLimits(horizon=g.standing.limit_horizon))
-        self.linear = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="xy", name="L_xy"), weight=g.w_linear)
-        self.height = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="z", name="L_z"), weight=g.w_height)
-        self.angular = stack.add(AngularMomentumTask(damping=g.angular_damping, name="H"), weight=g.w_angular)
-        self.posture = stack.add(PostureTask(PD(g.posture_kp), name="posture"), weight=g.w_posture)
+        top, low = (1, 2) if g.solver == "hqp" else (1, 1)  # balance above the swing and the posture
+        self.low = low
+        self.linear = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="xy", name="L_xy"), top,
+                                weight=g.w_linear)
+        self.height = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="z", name="L_z"), top,
+                                weight=g.w_height)
         base = robot.model.names[1]
-        self.trunk = stack.add(FrameOrientationTask(base, PD(g.trunk_kp), name="trunk"), weight=g.w_trunk)
+        self.trunk = stack.add(FrameOrientationTask(base, PD(g.trunk_kp), name="trunk"), top, weight=g.w_trunk)
+        self.angular = stack.add(AngularMomentumTask(damping=g.angular_damping, name="H"), low, weight=g.w_angular)
+        self.posture = stack.add(PostureTask(PD(g.posture_kp), name="posture"), low, weight=g.w_posture)
         for side in robot.feet:
-            stack.add(ForceRegularizationTask(side), weight=g.w_force)
+            stack.add(ForceRegularizationTask(side), low, weight=g.w_force)
         self.swing_task: FrameTask | None = None
-        self.qp = WeightedQP(on_failure="previous")
+        self.qp = HierarchicalQP(on_failure="previous") if g.solver == "hqp" else WeightedQP(on_failure="previous")
 
     def lift(self, side: str, force: float) -> None:
         """Ramp the swing sole's force out; it is removed after ``lift_ramp``."""
@@ -152,7 +182,7 @@ class SteppingStack:
         law = PD(self.gains.swing_kp)
         task = FrameTask(self.robot.foot(side).sole_frame, law, pin.SE3(rotation, np.zeros(3)),
                          components=self.gains.swing_components, name="swing")
-        self.swing_task = self.stack.add(task, weight=self.gains.w_swing)
+        self.swing_task = self.stack.add(task, self.low, weight=self.gains.w_swing)
         return self.swing_task
 
     def land(self, side: str) -> None:
@@ -162,10 +192,27 @@ class SteppingStack:
             self.swing_task = None
         self.stack.add_contact(PlanarContact(self.robot, side, mu=self.mu, margin=self.gains.sole_margin),
                                ramp=self.gains.touchdown_ramp)
-        self.stack.add(ForceRegularizationTask(side), weight=self.gains.w_force)
+        self.stack.add(ForceRegularizationTask(side), self.low, weight=self.gains.w_force)
 
-    def solve(self, t: float, q: np.ndarray, v: np.ndarray):
-        return self.qp.solve(self.stack.build(self.state.update(q, v), t))
+    def solve(self, t: float):
+        """The QP at the state last updated (``self.state.update(q, v)``)."""
+        return self.qp.solve(self.stack.build(self.state, t))
+
+    def follow_capture_point(self, polygon: np.ndarray, goal: np.ndarray | None, gain: float, height: float) -> None:
+        """Set the CoM tasks' references so that L̇_xy = m ω² (c − p) with p the CoP that drives the
+        capture point ξ = c + ċ/ω (Eq. 61) to ``goal`` as ξ̇ = −gain (ξ − goal), clipped to ``polygon``
+        (with no goal, p is the polygon's point nearest ξ: the CoP that slows ξ the most). The height
+        is held at ``height``. The linear inverted pendulum's ξ̇ = ω (ξ − p) gives the rest."""
+        state = self.state
+        c, dc = state.com, state.com_velocity
+        omega = np.sqrt(GRAVITY / c[2])
+        xi = capture_point(c, dc)
+        cop = xi if goal is None else xi + gain / omega * (xi - np.asarray(goal, float)[:2])
+        cop = nearest_in_polygon(cop, polygon)
+        acceleration = np.zeros(3)
+        acceleration[:2] = omega**2 * (c[:2] - cop)
+        self.linear.set_reference(c, dc, acceleration)
+        self.height.set_reference(np.array([c[0], c[1], height]))
 
 
 class Phase:
@@ -219,7 +266,7 @@ class Swing(Phase):
         com = state.com
         stance_centre = ctrl.planner.polygon(state, [plan.stance]).mean(axis=0)
         self.path = BezierCom(com[:2], stance_centre, plan.midpoint, com[2], g.lift_ramp + g.step_duration, t0=t)
-        self.swing = GaussianSwing(plan.start, plan.foothold, g.step_duration, g.swing_height,
+        self.swing = GaussianSwing(plan.start, self._target(plan.foothold, g), g.step_duration, g.swing_height,
                                    width=g.swing_width * g.step_duration, t0=t + g.lift_ramp)
         self.rotation = state.frame_placement(ctrl.planner.sole_frames[plan.swing]).rotation.copy()
         self.hold = com.copy()
@@ -231,20 +278,31 @@ class Swing(Phase):
         s.lift(plan.swing, m.feet[plan.swing].normal_force)
         ctrl.steps.append({"t": t, "swing": plan.swing, "planned": plan.foothold.copy(), "start": plan.start.copy()})
 
+    @staticmethod
+    def _target(foothold: np.ndarray, g: "SteppingGains") -> np.ndarray:
+        """The swing reference's end: ``touchdown_depth`` below the foothold, so that the sole meets the
+        ground while its reference still descends."""
+        return foothold - np.array([0.0, 0.0, g.touchdown_depth])
+
     def run(self, ctrl, t, q, v, m):
         g, s, plan = ctrl.gains, ctrl.stepping, self.plan
-        c, dc, ddc = self.path.sample(t)
-        if g.single_support_com == "hold":  # decelerate: the CoP goes to the edge of the stance sole
-            c, dc, ddc = self.hold, np.zeros(3), np.zeros(3)
-        s.linear.set_reference(c, dc, ddc)
-        s.height.set_reference(c, dc, ddc)
+        s.state.update(q, v)
+        if g.single_support_com == "capture":
+            stance = ctrl.planner.polygon(s.state, [plan.stance], g.sole_margin)  # the lift-off ramp too
+            s.follow_capture_point(stance, None, 0.0, self.hold[2])
+        else:
+            c, dc, ddc = self.path.sample(t)
+            if g.single_support_com == "hold":  # decelerate: the CoP goes to the edge of the stance sole
+                c, dc, ddc = self.hold, np.zeros(3), np.zeros(3)
+            s.linear.set_reference(c, dc, ddc)
+            s.height.set_reference(c, dc, ddc)
         elapsed = t - self.t0 - g.lift_ramp
         if plan.swing not in s.stack.contacts and s.swing_task is None:
             s.track_swing(plan.swing, self.rotation)
         if g.replan and 0.0 <= elapsed < g.replan_until * g.step_duration:  # the push may still be acting
             remaining = g.step_duration - elapsed
             foothold, midpoint = ctrl.planner.foothold(s.state, plan.swing, plan.stance, self.width, remaining)
-            self.swing = replace(self.swing, end=foothold)
+            self.swing = self.swing.retarget(self._target(foothold, g), t)
             self.plan = plan = replace(plan, foothold=foothold, midpoint=midpoint)
         if s.swing_task is not None:
             p, dp, ddp = self.swing.sample(t)
@@ -253,7 +311,7 @@ class Swing(Phase):
                 p[2] -= g.descend_speed * (elapsed - g.step_duration)
                 dp = np.array([0.0, 0.0, -g.descend_speed])
             s.swing_task.set_reference(pin.SE3(self.rotation, p), np.r_[dp, np.zeros(3)], np.r_[ddp, np.zeros(3)])
-        solution = s.solve(t, q, v)
+        solution = s.solve(t)
         height = s.state.frame_placement(ctrl.planner.sole_frames[plan.swing]).translation[2] - plan.foothold[2]
         landed = (elapsed >= g.touchdown_window * g.step_duration and height < g.touchdown_height
                   and m.feet[plan.swing].normal_force > g.touchdown_force)
@@ -275,26 +333,40 @@ class Landing(Phase):
         ctrl.steps[-1].update({"touchdown_t": t, "landed": actual})
         self.centre = ctrl.planner.polygon(state, list(ctrl.robot.feet)).mean(axis=0)
         c = state.com
+        self.height = swing.hold[2]
         self.path = BezierCom(c[:2], c[:2], self.centre, c[2], 0.3, t0=t)
         s.posture.set_reference(state.q[7:])
 
     def run(self, ctrl, t, q, v, m):
         g, s = ctrl.gains, ctrl.stepping
-        c, dc, ddc = self.path.sample(t)
-        s.linear.set_reference(c, dc, ddc)
-        s.height.set_reference(c, dc, ddc)
-        solution = s.solve(t, q, v)
+        s.state.update(q, v)
+        polygon = ctrl.planner.polygon(s.state, list(ctrl.robot.feet), g.sole_margin)
+        if g.single_support_com == "capture":
+            s.follow_capture_point(polygon, self.centre, g.capture_gain, self.height)
+        else:
+            c, dc, ddc = self.path.sample(t)
+            s.linear.set_reference(c, dc, ddc)
+            s.height.set_reference(c, dc, ddc)
+        solution = s.solve(t)
         state = s.state
         elapsed = t - self.t0
         settled = elapsed > g.touchdown_ramp + 0.2 and np.linalg.norm(state.com_velocity[:2]) < g.settle_speed
         nxt: Phase = self
-        if settled or elapsed > g.settle_time:
+        # the step was not enough if the capture point is outside the new support (shrunk by the sole
+        # margin): the linear inverted pendulum cannot be stopped there without another step
+        margin = polygon_margin(capture_point(state.com, state.com_velocity), polygon)
+        if margin < 0 and elapsed > g.touchdown_ramp and len(m.in_contact()) == len(ctrl.robot.feet):
+            # the trailing foot steps
+            plan = ctrl.planner.plan(state, {side: foot.normal_force for side, foot in m.feet.items()},
+                                     swing=self.plan.stance)
+            nxt = Swing(ctrl, plan, t, m)
+        elif settled or elapsed > g.settle_time:
             reference = np.array([self.centre[0], self.centre[1], state.com[2]])
             nxt = Standing(ctrl, state.q[7:].copy(), reference, t)
             # should its first QP fail, the standing controller holds this step's torques
             nxt.controller.qp._last = solution
             ctrl.stepping = SteppingStack(ctrl.robot, g, ctrl.mu)  # a fresh stack with both soles for the next step
-        return solution.tau, ctrl.record(solution, state, {}, np.nan, self), nxt
+        return solution.tau, ctrl.record(solution, state, {}, margin, self), nxt
 
 
 def _yaw_only(rotation: np.ndarray) -> np.ndarray:
