@@ -116,6 +116,13 @@ def _run(args) -> int:
     recovery = f"{m['recovery_time_s']:.2f}" if m["recovery_time_s"] is not None else "n/a"
     print(f"  CoP peak {m['cop_peak_m']:.3f} m, CoM peak {m['com_peak_m']:.3f} m, recovery {recovery} s, steady-state CoM error "
           f"{m['steady_state_com_error_m'] * 1e3:.2f} mm, real-time factor {m['real_time_factor']:.2f}")
+    if m.get("steps_taken"):
+        rx, ry = (f"{m[k]:.2f}" if m[k] is not None else "n/a" for k in ("recovery_time_x_s", "recovery_time_y_s"))
+        steps = "; ".join(f"{s['swing']} {s['length_x_m']:+.2f}, {s['length_y_m']:+.2f} m in {s['duration_s']:.2f} s, "
+                          f"landed {s['touchdown_error_x_m']:+.2f}, {s['touchdown_error_y_m']:+.2f} m off the plan"
+                          for s in m["steps"])
+        print(f"  {m['steps_taken']} step(s): {steps}")
+        print(f"  settled over the new support after x {rx} s, y {ry} s; largest foot slip {m['foot_slip_m'] * 1e3:.0f} mm")
     times = ", ".join(f"{k.replace('_', ' ')} {v:.0f}" for k, v in m["step_time_us"].items())
     print(f"  per control step (median, us): {times}")
     print(f"  metrics, log and plots in {out_dir}/")
@@ -143,7 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--approach", type=int, choices=[1, 2], default=None)
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     run.add_argument("--controller", choices=list(CONTROLLERS), default=None,
-                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (work in progress)")
+                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (Ch. 7)")
     run.add_argument("--control-period", type=float, default=None, metavar="SECONDS",
                      help="run the controller every SECONDS (a multiple of the 1 ms simulation step; default 0.001)")
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
@@ -162,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     maxpush.add_argument("--approach", type=int, choices=[1, 2], default=None)
     maxpush.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     maxpush.add_argument("--controller", choices=list(CONTROLLERS), default=None,
-                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (work in progress)")
+                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (Ch. 7)")
     maxpush.add_argument("--low", type=float, default=40.0, help="a force expected to be survived [N]")
     maxpush.add_argument("--high", type=float, default=200.0, help="a force expected to topple the robot [N]")
     maxpush.add_argument("--tolerance", type=float, default=2.0, help="bracket width to stop at [N]")

@@ -23,6 +23,8 @@
 * ``cop_estimate_error_m``: largest |CoP from sensors − CoP from pybullet's
   contact points| (a check of the estimator), during the run.
 
+The metrics that hold when the feet move, per axis, are :mod:`.step_metrics`'s.
+
 The first 100 ms (or, if earlier, until the first push) are left out of all of them:
 after the reset, pybullet's contacts settle (the CoP swings by 3 cm for about 60 ms
 on HURON).
@@ -31,6 +33,8 @@ on HURON).
 from __future__ import annotations
 
 import numpy as np
+
+from .step_metrics import compute_step_metrics
 
 COM_BAND = 0.002
 COP_BAND = 0.005
@@ -85,7 +89,10 @@ EDGE_BAND = 0.002
 SETTLE = 0.1  # s: the first samples, before the contacts have settled, are left out
 
 
-def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | None, wall: float) -> dict:
+def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | None, wall: float,
+                    steps: list[dict] | None = None) -> dict:
+    """The metrics of the module docstring, and those of :mod:`.step_metrics` (per axis, feet that move)
+    where the log has the support polygons' corners."""
     sim_seconds = float(log["t"][-1] + (log["t"][1] - log["t"][0]) if log["t"].size > 1 else 0.0)
     keep = log["t"] >= min([SETTLE] + [p.start for p in pushes])  # a push is never left out
     if not keep.any():  # a run shorter than the settling time: keep it all
@@ -99,7 +106,7 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
     com0, cop0 = _baseline(t, com_x, first), _baseline(t, cop_x, first)
     tail = t >= t[-1] - 0.5
     finite = np.isfinite(log["cop_contacts"][:, 0])
-    return {
+    out = {
         "fell": bool(fell),
         "fall_reason": reason,
         "cop_peak_m": float(np.max(np.abs(cop_x - ankle))),
@@ -120,3 +127,6 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "step_time_us": _step_times(log["time_us"]),
         "step_time_p99_us": _step_times(log["time_us"], 99.0),
     }
+    if "sole_corners" in log and log["sole_corners"].size:
+        out.update(compute_step_metrics(log, steps or [], first, onset, fell))
+    return out

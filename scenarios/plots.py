@@ -1,5 +1,7 @@
 """Plots of a run, like the thesis's Fig. 20-23: torques, joint angles, CoP and CoM
-against time, the push interval shaded."""
+against time, the push interval shaded; for a stepping run (a log with ``phase``) also
+``stepping.png``: the soles and the swing reference (x, z), the CoM, the capture point
+and the CoP its reference asks for (x, y), and each foot's normal force, the swing and landing phases shaded."""
 
 from __future__ import annotations
 
@@ -35,6 +37,49 @@ def _sagittal_joints(joint_names):
     return [(i, key.replace("_", " ")) for i, key in zip(picked, SAGITTAL) if i is not None]
 
 
+PHASE_SHADES = {1.0: ("tab:blue", "single support"), 2.0: ("tab:green", "touchdown to standing")}
+
+
+def _shade_phases(ax, t, phase):
+    for value, (colour, label) in PHASE_SHADES.items():
+        on = phase == value
+        edges = np.flatnonzero(np.diff(np.r_[0, on.astype(int), 0]))
+        for start, stop in zip(edges[::2], edges[1::2]):
+            ax.axvspan(t[start], t[stop - 1], color=colour, alpha=0.12, label=label if start == edges[0] else None)
+
+
+def _stepping_figure(log: dict, out_dir: str, title: str) -> str:
+    t, phase = log["t"], log["phase"]
+    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    for k, side in enumerate(("left", "right")):
+        axes[0].plot(t, log["soles"][:, k, 0], lw=1.2, label=f"{side} sole x")
+        axes[0].plot(t, log["soles"][:, k, 2], lw=1.2, label=f"{side} sole z")
+        axes[2].plot(t, log["foot_fz"][:, k], lw=1.0, label=f"{side} foot")
+    axes[0].plot(t, log["swing_ref_x"], "k--", lw=1.0, label="swing reference x")
+    axes[0].plot(t, log["swing_ref_z"], "k:", lw=1.0, label="swing reference z")
+    axes[0].set_ylabel("sole frame [m]")
+    for k, axis in enumerate("xy"):
+        axes[1].plot(t, log["com"][:, k], lw=1.2, label=f"CoM {axis}")
+        axes[1].plot(t, log[f"capture_{axis}"], "--", lw=1.0, label=f"capture point {axis}")
+        axes[1].plot(t, log[f"cop_target_{axis}"], ":", lw=1.2, label=f"CoP asked for {axis}")
+    axes[1].set_ylabel("[m]")
+    weight = float(np.median(log["foot_fz"].sum(axis=1)))
+    axes[2].set_ylim(-0.2 * weight, 2.5 * weight)  # the touchdown impacts, 10x the weight for 1 ms, clipped
+    axes[2].set_ylabel("normal force [N]")
+    axes[2].set_xlabel("time [s]")
+    axes[0].set_title(title, fontsize=9)
+    for ax in axes:
+        _shade_phases(ax, t, phase)
+        _shade(ax, t, log["push"])
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "stepping.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def write_plots(log: dict, joint_names, out_dir: str, title: str) -> list[str]:
     os.makedirs(out_dir, exist_ok=True)
     t = log["t"]
@@ -63,4 +108,6 @@ def write_plots(log: dict, joint_names, out_dir: str, title: str) -> list[str]:
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)
+    if "phase" in log:
+        paths.append(_stepping_figure(log, out_dir, title))
     return paths

@@ -152,10 +152,12 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         viewer.set_support_polygon(support_polygon(robot, q0))
     steps = int(round(scenario.duration / dt))
     ankle_x = _ankle_x(robot, controller.state, q0)
-    names = ("t", "com", "com_reference", "cop", "cop_contacts", "tau", "q", "foot_fz", "foot_contact", "soles",
-             "push", "violation", "qp_ok", "qp_partial", "time_us") + tuple(controller.log_names)
+    names = ("t", "com", "com_velocity", "com_reference", "cop", "cop_contacts", "tau", "q", "foot_fz",
+             "foot_contact", "soles", "sole_corners", "push", "violation", "qp_ok", "qp_partial",
+             "time_us") + tuple(controller.log_names)
     log = {k: [] for k in names}
     soles = [robot.frame_id(foot.sole_frame) for foot in robot.feet.values()]
+    corners = [[robot.frame_id(c) for c in robot.corner_frames(side)] for side in robot.feet] if robot.floating_base else []
     fell, reason = False, None
     wall = time.perf_counter()
     hold = scenario.control_steps(dt)
@@ -191,6 +193,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         state = controller.state
         log["t"].append(t)
         log["com"].append(state.com.copy())
+        log["com_velocity"].append(state.com_velocity.copy())
         log["com_reference"].append(state.com.copy() if info.com_reference is None else info.com_reference.copy())
         log["cop"].append(cop)
         log["cop_contacts"].append(sim.reference_cop())
@@ -199,6 +202,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["foot_fz"].append([foot.normal_force for foot in measurement.feet.values()])
         log["foot_contact"].append([foot.contact for foot in measurement.feet.values()])
         log["soles"].append([state.frame_placement(fid).translation.copy() for fid in soles])
+        log["sole_corners"].append([[state.frame_placement(fid).translation.copy() for fid in foot] for foot in corners])
         for name in controller.log_names:
             log[name].append(info.values[name])
         log["push"].append(float(any(p.active(t) for p in scenario.pushes)))
@@ -220,9 +224,9 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     arrays["ankle_x"] = np.array(ankle_x)
     corners_x = robot.sole_corners(q0)[:, 0]
     arrays["sole_x"] = np.array([corners_x.min(), corners_x.max()])
-    metrics = compute_metrics(arrays, scenario.pushes, robot.joint_names, fell, reason, wall)
+    metrics = compute_metrics(arrays, scenario.pushes, robot.joint_names, fell, reason, wall, controller.steps)
     metrics["scenario"] = scenario.name
-    metrics["robot"] = robot.name
+    metrics["robot"] = scenario.robot
     metrics["controller"] = scenario.controller
     metrics["control_period_s"] = scenario.control_period
     metrics["approach"] = scenario.approach

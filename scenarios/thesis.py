@@ -1,5 +1,7 @@
 """The thesis's Chapter 5 experiments as scenarios (pushes 0.1 s long, at the
-pelvis midline 0.1 m above the hip-pitch axis unless said, starting at 1 s)."""
+pelvis midline 0.1 m above the hip-pitch axis unless said, starting at 1 s), and
+Chapter 7's stepping recovery beyond the standing limits (``step-*``, on the
+bent-knee HURON and the Talos legs; the README gives what each does today)."""
 
 from __future__ import annotations
 
@@ -9,8 +11,13 @@ from .controllers import StandingGains
 from .scenario import Scenario
 
 
-def _push(force: float, start: float = 1.0, height: float = 0.1) -> Push:
-    return Push((force, 0.0, 0.0), start=start, duration=0.1, height=height)
+def _push(force: float, start: float = 1.0, height: float = 0.1, lateral: float = 0.0) -> Push:
+    return Push((force, lateral, 0.0), start=start, duration=0.1, height=height)
+
+
+def _step(name: str, robot: str, pushes: tuple[Push, ...], description: str, duration: float = 4.0) -> Scenario:
+    return Scenario(name, robot=robot, controller="stepping", pushes=pushes, duration=duration,
+                    description=description)
 
 
 SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
@@ -48,6 +55,16 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
              duration=4.0, description="75 N x 0.1 s, Stephens's integral CoP control (the thesis's fails)"),
     Scenario("quiet-standing", approach=2, pushes=(), duration=3.0,
              description="no push: the controller must hold the robot still"),
+    _step("step-forward-150N", "huron_bent", (_push(150),),
+          "150 N forward, bent-knee HURON (standing alone falls at 138 N): one step (thesis Ch. 7)"),
+    _step("step-backward-100N", "huron_bent", (_push(-100),),
+          "100 N backward, bent-knee HURON (standing alone falls at 77 N): steps back (thesis Ch. 7)"),
+    _step("step-left-150N", "huron_bent", (_push(0, lateral=150),),
+          "150 N to the left, bent-knee HURON: steps left and falls today (standing alone survives 150 N)"),
+    _step("step-second-push", "huron_bent", (_push(150), _push(60, start=1.2)),
+          "150 N forward, then 60 N more during the swing, bent-knee HURON: falls today"),
+    _step("step-forward-200N-talos", "talos_legs", (_push(200),),
+          "200 N forward, Talos legs (standing alone falls at 109 N): one step (thesis Ch. 7)"),
 ]}
 
 

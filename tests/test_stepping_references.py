@@ -4,7 +4,8 @@ continuity, velocities and accelerations against finite differences), and Eq. 61
 import numpy as np
 import pytest
 
-from wbc.balance import capture_point, damped_momentum_cop, nearest_in_polygon, polygon_margin, support_polygon
+from wbc.balance import (capturable_impulse, capture_point, damped_momentum_cop, nearest_in_polygon, polygon_margin,
+                         support_polygon)
 from wbc.errors import ParameterError, StateError
 from wbc.trajectories import BezierCom, GaussianSwing, quintic
 
@@ -109,3 +110,18 @@ def test_a_retargeted_swing_bends_without_a_jump():
     assert np.allclose(swing.retarget(np.array([0.2, 0.1, 0.0]), 0.5).start, swing.start)  # before lift-off
     assert np.allclose(swing.retarget(np.array([0.2, 0.1, 0.0]), 2.0).sample(2.0)[0], [0.2, 0.1, 0.0])
     _check_derivatives(bent.sample, 1.0, 0.3)
+
+
+def test_capturable_impulse_lands_the_capture_point_on_the_new_edge():
+    m, z, c0, p, edge, T = 37.0, 0.6, 0.04, 0.157, 0.507, 0.33
+    impulse = capturable_impulse(m, z, c0, p, edge, T)
+    omega = np.sqrt(9.81 / z)
+    c, v, dt = c0, impulse / m, 1e-5  # integrate the pendulum with the CoP held on the stance edge
+    for _ in range(int(round(T / dt))):
+        v += omega**2 * (c - p) * dt
+        c += v * dt
+    assert c + v / omega == pytest.approx(edge, abs=1e-3)
+    assert capturable_impulse(m, z, c0, p, edge, 0.0) == pytest.approx(m * omega * (edge - c0))  # step at once
+    assert capturable_impulse(m, z, c0, p, edge, 0.5) < impulse  # later is less
+    with pytest.raises(ParameterError):
+        capturable_impulse(m, -1.0, c0, p, edge, T)

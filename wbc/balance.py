@@ -60,6 +60,22 @@ def capture_point(com: np.ndarray, com_velocity: np.ndarray, gravity: float = GR
     return c[:2] + np.asarray(com_velocity, float)[:2] / omega
 
 
+def capturable_impulse(mass: float, com_height: float, com_x: float, stance_edge: float, new_edge: float,
+                       step_time: float, gravity: float = GRAVITY) -> float:
+    """The largest horizontal impulse [N s] the linear inverted pendulum captures with one step: the CoP
+    on the stance sole's edge ``stance_edge`` until the new sole lands ``step_time`` later, the capture
+    point then at most at the new sole's far edge ``new_edge`` (positions along the push, [m]).
+
+    With ξ = c + ċ/ω and ξ̇ = ω (ξ − p): ξ(T) = p + (ξ₀ − p) e^{ωT} ≤ x_new, so
+    ċ₀ ≤ ω (p − c₀ + (x_new − p) e^{−ωT}) and the impulse m ċ₀. The push is taken as instantaneous
+    and acting on the CoM (a 0.1 s push while the step is planned, and its moment, make the real
+    figure smaller)."""
+    if not (mass > 0 and com_height > 0 and step_time >= 0):
+        raise ParameterError(f"need mass > 0, com_height > 0 and step_time >= 0, got {mass}, {com_height}, {step_time}")
+    omega = math.sqrt(gravity / com_height)
+    return mass * omega * (stance_edge - com_x + (new_edge - stance_edge) * math.exp(-omega * step_time))
+
+
 def support_polygon(points: np.ndarray) -> np.ndarray:
     """The convex hull (counter-clockwise, x y) of ground contact points (k x 2 or k x 3)."""
     xy = np.asarray(points, float)[:, :2]

@@ -73,6 +73,14 @@ class Controller(ABC):
     state: ModelState
     log_names: tuple[str, ...] = ()
 
+    @property
+    def steps(self) -> list[dict]:
+        """The steps taken so far, for the metrics: each a dict with ``t`` (lift-off decided) [s],
+        ``swing`` (the side), ``start`` and ``planned`` (the swing sole's origin at lift-off and its
+        last planned foothold, world) and, once landed, ``touchdown_t`` and ``landed``. A controller
+        that never steps takes none."""
+        return []
+
     @abstractmethod
     def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
         """Joint torques (na,) for the time t [s], the state (q, v) and the sensors."""

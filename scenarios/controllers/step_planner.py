@@ -101,6 +101,27 @@ class StepPlanner:
             corners.extend(placement.act(c) for c in sole.corners())
         return support_polygon(np.array(corners))
 
+    def polygon_after(self, state: ModelState, plan: StepPlan, margin: float = 0.0) -> np.ndarray:
+        """The support polygon once ``plan`` has landed: the stance sole where it is and the swing sole at
+        the foothold with its present orientation, each shrunk by ``margin``."""
+        corners = []
+        for side, origin in ((plan.stance, None), (plan.swing, plan.foothold)):
+            placement = state.frame_placement(self.sole_frames[side])
+            sole = self.robot.foot(side).sole
+            sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
+            shift = np.zeros(3) if origin is None else origin - placement.translation
+            corners.extend(placement.act(c) + shift for c in sole.corners())
+        return support_polygon(np.array(corners))
+
+    def step_helps(self, state: ModelState, plan: StepPlan, margin: float = 0.0) -> bool:
+        """Whether the step brings the support nearer the capture point predicted at its touchdown than
+        the present support is: a trailing foot that cannot move towards it (a lateral push past the
+        leading foot, which the legs may not cross) only takes weight off the support."""
+        _, _, capture = self.cops(state)
+        predicted = self.predicted_capture(state, plan.stance, capture, self.gains.swing_time)
+        now = polygon_margin(predicted, self.polygon(state, list(self.sole_frames), margin))
+        return polygon_margin(predicted, self.polygon_after(state, plan, margin)) > now + 1e-3
+
     def should_step(self, state: ModelState, sides) -> tuple[bool, float]:
         """Whether the *when* CoP is outside the support polygon by more than the margin, and its margin [m]."""
         when, _, _ = self.cops(state)

@@ -1,35 +1,36 @@
 """Stepping push recovery (thesis Ch. 7): when and where to step, the Bezier CoM and Gaussian swing
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
-Status: work in progress. The phases, the planner, the references and the contact switching
-run in closed loop in pybullet, but in every push tried (HURON straight and bent-knee, Talos
-legs, 150–250 N forward) the robot falls during or just after the step: the CoM reference does
-not shift the weight onto the stance foot before lift-off, so in single support the CoM falls
-towards the swing side faster than the foothold allows for, and the stance sole slides and tips.
-``--controller stepping`` runs it; its failures are what the next session starts from.
+Status: on Talos legs it steps and stands at 125–225 N forward (standing alone falls at 109 N); on
+the bent-knee HURON at 150 N forward and 100 N backward (standing alone: 138 N and 77 N); it falls
+at larger pushes, sideways, and after a second push during the swing. The README's table has the
+sweep and the capturability bound beside it.
 
 The controller is a sequence of phases with explicit transitions:
 
 * :class:`Standing`: the thesis's standing controller (:class:`.StandingPushRecovery`) is in
   charge; every step the planner checks whether the *when* CoP left the support polygon
   (:mod:`.step_planner`). If it did, the step is planned and the swing starts.
-* :class:`Swing`: the swing sole's contact is ramped out (``lift_ramp``) and removed; the CoM
-  follows the quadratic Bezier path from its current position to the new support's middle,
-  bent towards the stance sole (:class:`wbc.trajectories.BezierCom`), and the swing sole the
-  Gaussian swing to the foothold (:class:`wbc.trajectories.GaussianSwing`). Touchdown is the
-  swing foot's measured normal force rising above ``touchdown_force`` after ``touchdown_window``
-  of the swing, with the sole within ``touchdown_height`` of the ground (in the air the ankle
-  sensor reads the foot's own inertia, 30 N on Talos in a fast swing): early touchdown is accepted where it happens; if the foot has not landed when
-  the swing ends, its reference keeps descending at ``descend_speed`` until it does.
+* :class:`Swing`: the swing sole's contact is ramped out (``lift_ramp``) and removed; the CoM is
+  driven through the capture point with the CoP at the stance sole's point nearest it (or, with
+  ``single_support_com="bezier"``, along the quadratic Bezier path of
+  :class:`wbc.trajectories.BezierCom`), and the swing sole follows the Gaussian swing to the
+  foothold (:class:`wbc.trajectories.GaussianSwing`), re-planned in the first half of the swing.
+  Touchdown is the swing foot's measured normal force rising above ``touchdown_force`` after
+  ``touchdown_window`` of the swing, with the sole within ``touchdown_height`` of the ground (in
+  the air the ankle sensor reads the foot's own inertia, 30 N on Talos in a fast swing): early
+  touchdown is accepted where it happens; if the foot has not landed when the swing ends, its
+  reference keeps descending at ``descend_speed`` until it does.
 * :class:`Landing`: the swing foot's contact is added with a force ramp (``touchdown_ramp``),
-  the CoM reference holds the new support's middle, and once the CoM has slowed below
-  ``settle_speed`` (or after ``settle_time``) a new standing controller takes over at the new
-  footholds, its home posture the current one and its CoM reference re-centred over the new
-  support. A second push after touchdown makes the planner step again.
+  the CoP is asked to bring the capture point to the new support's middle, and once the CoM has
+  slowed below ``settle_speed`` (or after ``settle_time``) a new standing controller takes over
+  at the new footholds, its home posture the current one and its CoM reference re-centred over
+  the new support. If the capture point is outside the new support and moving the trailing foot
+  helps (:meth:`.StepPlanner.step_helps`), the trailing foot steps.
 
 The stepping QP is Eq. 65–71 as a weighted QP of the library's tasks over (q̈, F), the torques
 following from the dynamics: w₁‖L̇_des − L̇‖² with L̇_des = m(k_L(c_r − c) + d_L(ċ_r − ċ) + c̈_r)
-(Eq. 66–67), w₂‖Ḣ_des − Ḣ‖² with Ḣ_des = −d_H H (Eq. 69 is d_H = 0), w₃‖θ̈_des − θ̈‖² with θ̈_des
+(Eq. 66–67; the capture-point reference sets c_r, ċ_r to the present CoM and c̈_r = ω²(c − p)), w₂‖Ḣ_des − Ḣ‖² with Ḣ_des = −d_H H (Eq. 69 is d_H = 0), w₃‖θ̈_des − θ̈‖² with θ̈_des
 from a PD on the joints (Eq. 71); contact, dynamics and friction (the soles' wrench cones,
 Eq. 65), torque and joint limits. Departures, each written in :class:`SteppingGains`: the swing
 sole is tracked by a frame task in the same QP (what TSID users do) where the thesis gives the
@@ -171,6 +172,7 @@ class SteppingStack:
         for side in robot.feet:
             stack.add(ForceRegularizationTask(side), low, weight=g.w_force)
         self.swing_task: FrameTask | None = None
+        self.cop_target = np.full(2, np.nan)  # the CoP the capture-point reference asks for, x y
         self.qp = HierarchicalQP(on_failure="previous") if g.solver == "hqp" else WeightedQP(on_failure="previous")
 
     def lift(self, side: str, force: float) -> None:
@@ -208,7 +210,7 @@ class SteppingStack:
         omega = np.sqrt(GRAVITY / c[2])
         xi = capture_point(c, dc)
         cop = xi if goal is None else xi + gain / omega * (xi - np.asarray(goal, float)[:2])
-        cop = nearest_in_polygon(cop, polygon)
+        cop = self.cop_target = nearest_in_polygon(cop, polygon)
         acceleration = np.zeros(3)
         acceleration[:2] = omega**2 * (c[:2] - cop)
         self.linear.set_reference(c, dc, acceleration)
@@ -243,12 +245,15 @@ class Standing(Phase):
     def run(self, ctrl, t, q, v, m):
         tau, info = self.controller.compute(q, v, m.cop, m.normal_force)
         state = self.controller.state
-        step, margin = ctrl.planner.should_step(state, m.in_contact() or list(ctrl.robot.feet))
+        # the support the standing controller stands on (a foot bouncing off the ground under a hard
+        # push is no reason to wait)
+        step, margin = ctrl.planner.should_step(state, list(ctrl.robot.feet))
         values = dict(info.values)
         nxt: Phase = self
-        if step and len(m.in_contact()) == len(ctrl.robot.feet):
+        if step:
             plan = ctrl.planner.plan(state, {side: foot.normal_force for side, foot in m.feet.items()})
             nxt = Swing(ctrl, plan, t, m)
+            ctrl.stepping.qp.hold_from(self.controller.qp.last)  # should the stepping QP fail at once
         return tau, ctrl.record(info.solution, state, values, margin, None), nxt
 
 
@@ -304,6 +309,7 @@ class Swing(Phase):
             foothold, midpoint = ctrl.planner.foothold(s.state, plan.swing, plan.stance, self.width, remaining)
             self.swing = self.swing.retarget(self._target(foothold, g), t)
             self.plan = plan = replace(plan, foothold=foothold, midpoint=midpoint)
+            ctrl.steps[-1]["planned"] = foothold.copy()
         if s.swing_task is not None:
             p, dp, ddp = self.swing.sample(t)
             if elapsed > g.step_duration:  # late: keep descending until the foot lands
@@ -355,16 +361,19 @@ class Landing(Phase):
         # the step was not enough if the capture point is outside the new support (shrunk by the sole
         # margin): the linear inverted pendulum cannot be stopped there without another step
         margin = polygon_margin(capture_point(state.com, state.com_velocity), polygon)
-        if margin < 0 and elapsed > g.touchdown_ramp and len(m.in_contact()) == len(ctrl.robot.feet):
-            # the trailing foot steps
+        plan = None
+        if margin < 0 and elapsed > g.touchdown_ramp:  # the trailing foot steps, if that helps
             plan = ctrl.planner.plan(state, {side: foot.normal_force for side, foot in m.feet.items()},
                                      swing=self.plan.stance)
+            if not ctrl.planner.step_helps(state, plan, g.sole_margin):
+                plan = None
+        if plan is not None:
             nxt = Swing(ctrl, plan, t, m)
         elif settled or elapsed > g.settle_time:
             reference = np.array([self.centre[0], self.centre[1], state.com[2]])
             nxt = Standing(ctrl, state.q[7:].copy(), reference, t)
             # should its first QP fail, the standing controller holds this step's torques
-            nxt.controller.qp._last = solution
+            nxt.controller.qp.hold_from(solution)
             ctrl.stepping = SteppingStack(ctrl.robot, g, ctrl.mu)  # a fresh stack with both soles for the next step
         return solution.tau, ctrl.record(solution, state, {}, margin, self), nxt
 
@@ -387,7 +396,8 @@ class SteppingRecovery(Controller):
     """
 
     log_names = STANDING_LOG + ("phase", "when_margin", "when_cop_x", "when_cop_y", "where_cop_x", "where_cop_y",
-                                "capture_x", "capture_y", "swing_ref_x", "swing_ref_y", "swing_ref_z")
+                                "capture_x", "capture_y", "cop_target_x", "cop_target_y", "swing_ref_x", "swing_ref_y",
+                                "swing_ref_z")
 
     def __init__(self, robot: Robot, gains: SteppingGains | None = None, approach: int = 2, mu: float = 0.9,
                  dt: float = 1e-3) -> None:
@@ -396,9 +406,13 @@ class SteppingRecovery(Controller):
         self.robot, self.gains, self.approach, self.mu, self.dt = robot, gains or SteppingGains(), approach, mu, dt
         self.planner = StepPlanner(robot, self.gains.planner)
         self.stepping = SteppingStack(robot, self.gains, mu)
-        self.steps: list[dict] = []
+        self._steps: list[dict] = []
         home = robot.nominal_configuration()[7:]
         self.phase: Phase = Standing(self, home, None, 0.0)
+
+    @property
+    def steps(self) -> list[dict]:
+        return self._steps
 
     @property
     def state(self) -> ModelState:
@@ -418,6 +432,8 @@ class SteppingRecovery(Controller):
                     "when_cop_x": when[0], "when_cop_y": when[1], "where_cop_x": where[0], "where_cop_y": where[1],
                     "capture_x": capture[0], "capture_y": capture[1]})
         reference = np.full(3, np.nan)
+        target = self.stepping.cop_target if isinstance(current, (Swing, Landing)) else np.full(2, np.nan)
+        out.update({"cop_target_x": target[0], "cop_target_y": target[1]})
         markers = {"capture": np.array([[capture[0], capture[1], 0.0]])}
         com_reference = None
         if isinstance(current, (Swing, Landing)):

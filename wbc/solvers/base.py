@@ -125,6 +125,17 @@ class Solver(ABC):
         solution.solve_time = time.perf_counter() - start
         return solution
 
+    @property
+    def last(self) -> Solution | None:
+        """The last successful solution (what ``on_failure="previous"`` holds), or None."""
+        return self._last
+
+    def hold_from(self, solution: Solution | None) -> None:
+        """Fall back on ``solution`` (e.g. another controller's last one when this solver takes over)
+        until a solve of its own succeeds."""
+        if solution is not None:
+            self._last = solution
+
     @abstractmethod
     def _solve(self, problem: Problem) -> Solution: ...
 

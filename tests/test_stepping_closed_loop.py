@@ -1,0 +1,77 @@
+"""Closed-loop stepping in pybullet: pushes the standing controller does not survive, one step, and
+the robot standing still afterwards with the standing controller back in charge; and the metrics
+that hold when the feet move, on hand-built logs."""
+
+import numpy as np
+import pytest
+
+from scenarios import Push, Scenario, run
+from scenarios.step_metrics import foot_slip, recovery_times, step_records, support_margins
+
+
+def _after_touchdown(result) -> float:
+    steps = result.metrics["steps"]
+    return float(result.log["t"][-1] - max(step["t"] + step["duration_s"] for step in steps))
+
+
+@pytest.mark.parametrize("robot, force, duration", [
+    ("talos_legs", (200.0, 0.0, 0.0), 3.4),  # the standing controller alone falls at 109 N forward
+    ("huron_bent", (150.0, 0.0, 0.0), 3.4),  # at 138 N
+    ("huron_bent", (-100.0, 0.0, 0.0), 3.8),  # at 77 N backward
+], ids=["talos-forward-200N", "huron-bent-forward-150N", "huron-bent-backward-100N"])
+def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration):
+    result = run(Scenario("step", robot=robot, controller="stepping", duration=duration,
+                          pushes=(Push(force, 1.0, 0.1, height=0.1),)))
+    m, log = result.metrics, result.log
+    assert not m["fell"], m["fall_reason"]
+    assert m["steps_taken"] >= 1 and len(m["steps"]) == m["steps_taken"]  # every step landed
+    first = m["steps"][0]
+    assert np.sign(first["length_x_m"]) == np.sign(force[0]) and abs(first["length_x_m"]) > 0.1  # along the push
+    # touchdown is where the sole meets the ground: bent-knee HURON's comes early, 0.17 m short of the
+    # foothold at 150 N forward (its swing sole sags under the stance hip's torque limit); the bound
+    # catches a sole that lands nowhere near its plan
+    assert abs(first["touchdown_error_x_m"]) < 0.25 and abs(first["touchdown_error_y_m"]) < 0.1
+    assert _after_touchdown(result) >= 2.0
+    tail = log["t"] >= log["t"][-1] - 0.5
+    assert np.all(log["phase"][tail] == 0.0)  # the standing controller is back in charge
+    assert np.all(log["foot_contact"][tail] > 0.5)  # both soles on the ground...
+    assert np.all(np.abs(log["soles"][tail][:, :, 2]) < 0.005)  # ...and flat on it
+    assert np.all(np.linalg.norm(log["com_velocity"][tail][:, :2], axis=1) < 0.05)
+    assert m["recovery_time_x_s"] is not None and m["recovery_time_y_s"] is not None  # settled over the new support
+
+
+def test_support_margins_follow_the_feet_in_contact():
+    square = np.array([[0.1, 0.05, 0.0], [0.1, -0.05, 0.0], [-0.1, -0.05, 0.0], [-0.1, 0.05, 0.0]])
+    corners = np.array([[square + [0, 0.1, 0], square + [0, -0.1, 0]]] * 3)  # left, right soles, 3 samples
+    log = {"sole_corners": corners, "foot_contact": np.array([[1, 1], [1, 0], [0, 0]], float),
+           "cop": np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]),
+           "com": np.array([[0.0, 0.12, 0.6], [0.0, 0.12, 0.6], [0.0, 0.0, 0.6]])}
+    cop_margin, com_margin = support_margins(log)
+    assert cop_margin[0] == pytest.approx(0.1)  # both soles: 0.1 m inside their hull's front edge
+    assert cop_margin[1] == pytest.approx(-0.05)  # the left sole alone: 5 cm outside its inner edge
+    assert com_margin[1] == pytest.approx(0.03)
+    assert np.isnan(cop_margin[2]) and np.isnan(com_margin[2])  # no foot on the ground
+
+
+def test_recovery_time_per_axis_and_foot_slip():
+    t = np.arange(0, 3.0, 0.01)
+    velocity = np.zeros((t.size, 3))
+    velocity[t < 2.0, 0] = 0.2  # x settles at 2 s, y was never moving
+    margin = np.where(t < 1.5, -0.01, 0.02)  # the CoM inside the support from 1.5 s
+    times = recovery_times(t, velocity, margin, onset=1.0)
+    assert times["recovery_time_x_s"] == pytest.approx(1.0) and times["recovery_time_y_s"] == pytest.approx(0.5)
+    soles = np.zeros((t.size, 2, 3))
+    contact = np.ones((t.size, 2))
+    soles[t >= 1.0, 0, 0] = 0.3  # the left foot stepped: lifted at 0.8 s, landed 0.3 m ahead at 1.0 s
+    contact[(t >= 0.8) & (t < 1.0), 0] = 0
+    soles[t >= 2.0, 1, 1] = 0.01  # the right foot slid 1 cm while in contact
+    assert foot_slip(t, soles, contact) == pytest.approx(0.01)
+
+
+def test_step_records_are_the_landed_steps():
+    steps = [{"t": 1.0, "swing": "left", "start": np.zeros(3), "planned": np.array([0.3, 0.2, 0.0]),
+              "touchdown_t": 1.32, "landed": np.array([0.28, 0.21, 0.0])},
+             {"t": 2.0, "swing": "right", "start": np.zeros(3), "planned": np.ones(3)}]  # still in the air
+    (record,) = step_records(steps)
+    assert record["length_x_m"] == pytest.approx(0.28) and record["duration_s"] == pytest.approx(0.32)
+    assert record["touchdown_error_x_m"] == pytest.approx(-0.02) and record["touchdown_error_y_m"] == pytest.approx(0.01)
