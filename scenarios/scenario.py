@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import robots
+from wbc import balance
 from wbc.errors import ParameterError, StateError, WbcError
 from wbc.sim import PlanarSim, Push, PybulletSim
 from wbc.viewer import Frame
@@ -109,8 +110,9 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
         sim.close()
 
 
-def _frame(controller, sim, scenario: Scenario, q, cop, t, info) -> Frame:
-    """What the viewer shows now: CoM, its reference, CoP, contact forces and the push."""
+def _frame(controller, sim, scenario: Scenario, q, cop, t, info, in_contact: list[str]) -> Frame:
+    """What the viewer shows now: CoM, its reference, CoP, the support polygon of the feet measured in
+    contact, contact forces, the push and the controller's markers."""
     state = controller.state
     forces = []
     if info.solution is not None:
@@ -120,7 +122,14 @@ def _frame(controller, sim, scenario: Scenario, q, cop, t, info) -> Frame:
     active = [p for p in scenario.pushes if p.active(t)]
     push = (sim.push_point(active[0]), np.asarray(active[0].force, float)) if active else None
     text = f"push {np.linalg.norm(active[0].force):.0f} N" if active else ""
-    return Frame(q=q, com=state.com.copy(), com_ref=reference, cop=cop, forces=forces, push=push, text=text)
+    corners = [state.frame_placement(state.robot.frame_id(c)).translation for side in in_contact
+               for c in state.robot.corner_frames(side)]
+    support = None
+    if corners:
+        hull = balance.support_polygon(np.array(corners))
+        support = np.column_stack([hull, np.zeros(len(hull))])
+    return Frame(q=q, com=state.com.copy(), com_ref=reference, cop=cop, support=support, forces=forces, push=push,
+                 text=text, markers=dict(info.markers))
 
 
 def support_polygon(robot, q) -> np.ndarray:
@@ -213,7 +222,8 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["time_us"].append((1e6 * (t1 - t0), 1e6 * (t2 - t1), 1e6 * solution.solve_time if solution else 0.0,
                                1e6 * (t3 - t2)))
         if viewer is not None and viewer.due(t):
-            viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info))
+            in_contact = measurement.in_contact() if robot.floating_base else []
+            viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info, in_contact))
         if (k // hold) % check_every == 0:
             reason = sim.fallen(q, cop)
             if reason:

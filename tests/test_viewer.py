@@ -12,7 +12,7 @@ import pytest
 
 import robots
 from scenarios import Push, Scenario, run
-from wbc.viewer import MeshcatViewer, ViewerError
+from wbc.viewer import Frame, MeshcatViewer, ViewerError
 
 BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -99,9 +99,29 @@ def test_scene_tree_holds_the_robot_and_markers(recording, tmp_path):
     tree = dom.split('id="scene-tree">')[1].split("</pre>")[0].split("\n")
     assert "/meshcat/huron/visuals/pelvis_0" in tree
     assert any(n.startswith("/meshcat/huron/visuals/l_foot") for n in tree)
-    for marker in ("com", "cop", "push", "support", "forces/0"):
+    for marker in ("com", "cop", "push", "support/0", "forces/0", "step/capture/0", "step/swing_path/19"):
         assert f"/meshcat/markers/{marker}" in tree
     assert "/meshcat/markers/status" not in tree  # a texture cannot follow the animation
+
+
+def test_the_support_polygon_and_a_controllers_markers_follow_the_frames(recording):
+    _, viewer, _, _ = recording
+    q = robots.load("huron").nominal_configuration()
+    square = np.array([[0.2, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.2, -0.1, 0.0]])
+    curve = np.column_stack([np.linspace(0, 0.3, 50), np.zeros(50), np.linspace(0, 0.1, 50)])
+    out = viewer._transforms(Frame(q=q, support=square, markers={"capture": np.array([[0.3, 0.05, 0.0]]),
+                                                                 "swing_path": curve}))
+    edge = out["markers/support/0"]  # a unit cylinder stretched from the first corner to the second
+    assert np.allclose(edge[:3, 3], 0.5 * (square[0] + square[1])) and np.linalg.norm(edge[:3, 1]) == pytest.approx(0.3)
+    assert np.allclose(out["markers/support/4"][:3, :3], 1e-6 * np.eye(3))  # four edges: the rest hidden
+    assert np.allclose(out["markers/step/capture/0"][:3, 3], [0.3, 0.05, 0.0])
+    assert np.allclose(out["markers/step/swing_path/0"][:3, 3], curve[0])
+    assert np.allclose(out["markers/step/swing_path/19"][:3, 3], curve[-1])  # 20 samples of 50, ends kept
+    assert np.allclose(out["markers/step/foothold/0"][:3, :3], 1e-6 * np.eye(3))  # not given: hidden
+    later = viewer._transforms(Frame(q=q))  # no polygon in the frame: the last one stays
+    assert np.allclose(later["markers/support/0"], edge)
+    with pytest.raises(ViewerError, match="corners"):
+        viewer.set_support_polygon(np.zeros((12, 3)))
 
 
 def test_saving_without_recording_is_an_error():

@@ -2,9 +2,14 @@
 
 The robot's visual geometry is drawn by Pinocchio's ``MeshcatVisualizer``
 (primitive shapes for HURON, meshes for Talos). Markers: the CoM and its
-ground projection, the CoM reference, the measured CoP, the support polygon,
-one arrow per contact force and the push while it acts, and a text panel
-with the simulated time, the real-time factor and what is happening.
+ground projection, the CoM reference, the measured CoP, the support polygon
+of the moment (redrawn as the feet come and go), one arrow per contact force
+and the push while it acts, a controller's own markers (:data:`STEP_MARKERS`:
+the stepping controller's capture point, planned foothold, the CoP its CoM
+reference asks for, the Bezier CoM path when it is the reference and the swing
+curve), and a text panel with the simulated time, the real-time factor and
+what is happening. Every marker moves by transforms only, so recordings show
+them too.
 Updates go out at a display rate (``fps`` frames per second of the viewer's
 clock), independent of the 1 kHz control loop; ``record`` keeps every
 displayed frame in a Meshcat animation that :meth:`save_html` writes as one
@@ -49,6 +54,10 @@ STATUS_FONT = 40  # px; lines longer than about 12 characters are drawn smaller
 STATUS_LINES = 3
 STATUS_LINE_SPACING = 0.13  # m
 STATUS_OFFSET = (-0.6, 1.0)  # status panel centre: along the camera's right vector, and height [m]
+# a controller's markers (StepInfo.markers, k x 3 points): colour, sphere radius [m], points drawn at most
+STEP_MARKERS = {"capture": (0xE377C2, 0.025, 1), "foothold": (0x17BECF, 0.035, 1), "cop_target": (0x3182BD, 0.015, 1),
+                "com_path": (0x1F77B4, 0.007, 20), "swing_path": (0x2CA02C, 0.007, 20)}
+SUPPORT_EDGES = 8  # two rectangles' hull has at most 8 corners
 
 
 class ViewerError(WbcError, RuntimeError):
@@ -63,7 +72,8 @@ class Frame:
     com: np.ndarray | None = None
     com_ref: np.ndarray | None = None
     cop: np.ndarray | None = None
-    support: np.ndarray | None = None  # k x 3 polygon corners, in order
+    support: np.ndarray | None = None  # k x 3 polygon corners, in order (None: the last one set)
+    markers: dict[str, np.ndarray] = field(default_factory=dict)  # STEP_MARKERS' names: k x 3 points
     forces: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)  # (point, force)
     push: tuple[np.ndarray, np.ndarray] | None = None
     text: str = ""
@@ -213,6 +223,12 @@ class MeshcatViewer:
         for i in range(max_forces):
             vis[f"markers/forces/{i}"].set_object(g.Cylinder(1.0, 0.006), material(COLORS["force"], 0.9))
         vis["markers/push"].set_object(g.Cylinder(1.0, 0.012), material(COLORS["push"]))
+        for i in range(SUPPORT_EDGES):
+            vis[f"markers/support/{i}"].set_object(g.Cylinder(1.0, 0.004), material(COLORS["polygon"]))
+        for name, (color, radius, count) in STEP_MARKERS.items():
+            for i in range(count):
+                vis[f"markers/step/{name}/{i}"].set_object(g.Sphere(radius), material(color, 0.85))
+        self._support: np.ndarray | None = None
         vis["markers/ground"].set_object(g.Box([3.0, 3.0, 0.002]), material(0xDDDDDD, 0.5))
         vis["markers/ground"].set_transform(pin.SE3(np.eye(3), np.array([0, 0, -0.001])).homogeneous)
 
@@ -326,6 +342,21 @@ class MeshcatViewer:
                                                    PUSH_SCALE * np.asarray(force))
         else:
             out["markers/push"] = hidden
+        if frame.support is not None:
+            self._support = np.asarray(frame.support, float)
+        corners = self._support if self._support is not None else np.zeros((0, 3))
+        for i in range(SUPPORT_EDGES):
+            if i < len(corners) and len(corners) >= 2:
+                a, b = corners[i], corners[(i + 1) % len(corners)]
+                out[f"markers/support/{i}"] = _arrow_transform(a, b - a)
+            else:
+                out[f"markers/support/{i}"] = hidden
+        for name, (_, _, count) in STEP_MARKERS.items():
+            points = np.asarray(frame.markers.get(name, np.zeros((0, 3))), float).reshape(-1, 3)
+            if len(points) > count:  # a longer curve: evenly spaced samples of it
+                points = points[np.linspace(0, len(points) - 1, count).round().astype(int)]
+            for i in range(count):
+                out[f"markers/step/{name}/{i}"] = at(points[i]) if i < len(points) and np.all(np.isfinite(points[i])) else hidden
         return out
 
     def set_status(self, text: str) -> None:
@@ -360,11 +391,12 @@ class MeshcatViewer:
         return T
 
     def set_support_polygon(self, corners: np.ndarray) -> None:
-        """Draw the support polygon (k x 3 corners in order, closed)."""
-        g = self.g
-        points = np.vstack([corners, corners[:1]]).T.astype(np.float32)
-        self.vis["markers/support"].set_object(g.Line(g.PointsGeometry(points),
-                                                      g.LineBasicMaterial(color=COLORS["polygon"], linewidth=3)))
+        """The support polygon (k x 3 corners in order, at most :data:`SUPPORT_EDGES`) drawn from the next
+        frame on, until a frame brings its own."""
+        corners = np.asarray(corners, float)
+        if corners.ndim != 2 or corners.shape[1] != 3 or not 2 <= len(corners) <= SUPPORT_EDGES:
+            raise ViewerError(f"a support polygon is 2 to {SUPPORT_EDGES} corners (k x 3), got shape {corners.shape}")
+        self._support = corners
 
     def displayed_fps(self) -> float | None:
         """Frames actually sent to Meshcat per wall-clock second."""

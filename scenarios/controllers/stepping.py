@@ -407,6 +407,7 @@ class SteppingRecovery(Controller):
         self.planner = StepPlanner(robot, self.gains.planner)
         self.stepping = SteppingStack(robot, self.gains, mu)
         self._steps: list[dict] = []
+        self._curves: dict[str, tuple] = {}
         home = robot.nominal_configuration()[7:]
         self.phase: Phase = Standing(self, home, None, 0.0)
 
@@ -422,6 +423,14 @@ class SteppingRecovery(Controller):
     def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
         tau, info, self.phase = self.phase.run(self, t, q, v, measurement)
         return tau, info
+
+    def _sampled(self, name: str, trajectory, samples: int = 20) -> np.ndarray:
+        """A reference's positions at ``samples`` times (a viewer marker), computed once per trajectory."""
+        cached = self._curves.get(name)
+        if cached is None or cached[0] is not trajectory:
+            times = np.linspace(trajectory.t0, trajectory.t0 + trajectory.duration, samples)
+            cached = self._curves[name] = (trajectory, np.array([trajectory.sample(t)[0] for t in times]))
+        return cached[1]
 
     def record(self, solution, state: ModelState, values: dict, margin: float, phase: Phase | None) -> StepInfo:
         """The step record: the standing values, the planner's CoPs, the swing reference, markers."""
@@ -439,12 +448,11 @@ class SteppingRecovery(Controller):
         if isinstance(current, (Swing, Landing)):
             plan = current.plan
             markers["foothold"] = plan.foothold[None]
-            path = current.path if isinstance(current, Swing) else current.swing.path
-            times = np.linspace(path.t0, path.t0 + path.duration, 20)
-            markers["com_path"] = np.array([path.sample(t)[0] for t in times])
-            swing = current.swing.swing if isinstance(current, Landing) else current.swing
-            times = np.linspace(swing.t0, swing.t0 + swing.duration, 20)
-            markers["swing_path"] = np.array([swing.sample(t)[0] for t in times])
+            markers["cop_target"] = np.array([[target[0], target[1], 0.0]])
+            if self.gains.single_support_com == "bezier":
+                markers["com_path"] = self._sampled("com_path", current.path)
+            markers["swing_path"] = self._sampled("swing_path", current.swing.swing if isinstance(current, Landing)
+                                                  else current.swing)
             com_reference = self.stepping.linear.position.copy()
             if self.stepping.swing_task is not None:
                 reference = self.stepping.swing_task.reference.translation.copy()
