@@ -134,11 +134,8 @@ def _frame(controller, sim, scenario: Scenario, q, cop, t, info, in_contact: lis
 
 def support_polygon(robot, q) -> np.ndarray:
     """Convex hull (in order, on the ground) of the sole corners at configuration q."""
-    from scipy.spatial import ConvexHull
-
-    corners = robot.sole_corners(q)
-    hull = ConvexHull(corners[:, :2])
-    return corners[hull.vertices]
+    hull = balance.support_polygon(robot.sole_corners(q))
+    return np.column_stack([hull, np.zeros(len(hull))])
 
 
 def _ankle_x(robot, state, q0) -> float:

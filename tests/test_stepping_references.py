@@ -42,6 +42,12 @@ def test_bezier_com_endpoints_path_and_derivatives():
         BezierCom([0, 0, 0], [0, 0], [0, 0], 0.8, 0.4)
 
 
+def test_bezier_positions_are_the_sampled_ones():
+    path = BezierCom([0.0, 0.0], [0.1, -0.08], [0.3, 0.05], 0.6, duration=0.4, t0=1.0)
+    times = np.linspace(0.8, 1.6, 23)
+    assert np.allclose(path.positions(times), [path.sample(t)[0] for t in times], atol=1e-12)
+
+
 def test_gaussian_swing_endpoints_height_and_derivatives():
     start, end = np.array([0.0, 0.09, 0.0]), np.array([0.25, 0.12, 0.0])
     swing = GaussianSwing(start, end, duration=0.4, t0=2.0)
@@ -110,6 +116,8 @@ def test_a_retargeted_swing_bends_without_a_jump():
     assert np.allclose(swing.retarget(np.array([0.2, 0.1, 0.0]), 0.5).start, swing.start)  # before lift-off
     assert np.allclose(swing.retarget(np.array([0.2, 0.1, 0.0]), 2.0).sample(2.0)[0], [0.2, 0.1, 0.0])
     _check_derivatives(bent.sample, 1.0, 0.3)
+    times = np.linspace(0.9, 1.4, 17)  # the vectorised curve is sample()'s positions, clamped outside
+    assert np.allclose(bent.positions(times), [bent.sample(t)[0] for t in times], atol=1e-12)
 
 
 def test_capturable_impulse_lands_the_capture_point_on_the_new_edge():

@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import erf
 
 from .errors import ParameterError
 
@@ -92,6 +93,13 @@ class BezierCom:
         return (np.array([point[0], point[1], self.height]), np.array([velocity[0], velocity[1], 0.0]),
                 np.array([acceleration[0], acceleration[1], 0.0]))
 
+    def positions(self, times: np.ndarray) -> np.ndarray:
+        """Positions (k x 3) at the given times, vectorised (a curve to draw: :meth:`sample` is per time)."""
+        u = np.clip((np.asarray(times, float) - self.t0) / self.duration, 0.0, 1.0)
+        s = (u**3 * (10.0 - 15.0 * u + 6.0 * u * u))[:, None]
+        xy = (1 - s) ** 2 * self.start + 2 * s * (1 - s) * self.pivot + s * s * self.end
+        return np.column_stack([xy, np.full(len(xy), self.height)])
+
 
 @dataclass(frozen=True)
 class GaussianSwing:
@@ -146,6 +154,18 @@ class GaussianSwing:
         acceleration = step * rate_dot
         acceleration[2] += bump * ddg if moving else 0.0
         return position, velocity, acceleration
+
+    def positions(self, times: np.ndarray) -> np.ndarray:
+        """Positions (k x 3) at the given times, vectorised (a curve to draw: :meth:`sample` is per time)."""
+        T, sigma, g0 = self.duration, self.width, self._g0
+        tau = np.clip(np.asarray(times, float) - self.t0, 0.0, T)
+        g = np.exp(-((tau - T / 2) ** 2) / (2 * sigma * sigma))
+        integral = sigma * math.sqrt(math.pi / 2) * (erf((tau - T / 2) / (sigma * math.sqrt(2)))
+                                                     - math.erf(-T / 2 / (sigma * math.sqrt(2))))
+        share = (integral - g0 * tau) / self._total
+        out = self.start + np.outer(share, self.end - self.start)
+        out[:, 2] += self.height / (1.0 - g0) * (g - g0)
+        return out
 
     def retarget(self, end: np.ndarray, t: float) -> "GaussianSwing":
         """The same swing ending at ``end`` instead, its position at time ``t`` unchanged: the start is

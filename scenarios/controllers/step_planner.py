@@ -82,24 +82,37 @@ class StepPlanner:
         self.sole_frames = {side: robot.frame_id(foot.sole_frame) for side, foot in robot.feet.items()}
         self.centre_offset = {side: np.array([(foot.sole.front - foot.sole.back) / 2, 0.0, 0.0])
                               for side, foot in robot.feet.items()}
+        self._sole_corners: dict[tuple[str, float], np.ndarray] = {}
+        self._cops: tuple = ()  # (state, step, cops): the CoPs computed once per state update
 
     def cops(self, state: ModelState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The *when* CoP, the *where* CoP and the capture point (x, y)."""
+        if self._cops and self._cops[0] is state and self._cops[1] == state.step:
+            return self._cops[2]
         g = self.gains
         when = damped_momentum_cop(state.com, state.momentum, state.mass, g.when_linear, g.when_angular)
         where = damped_momentum_cop(state.com, state.momentum, state.mass, g.where_linear, g.where_angular)
-        return when, where, capture_point(state.com, state.com_velocity)
+        cops = when, where, capture_point(state.com, state.com_velocity)
+        self._cops = (state, state.step, cops)
+        return cops
 
     def polygon(self, state: ModelState, sides, margin: float = 0.0) -> np.ndarray:
         """The support polygon of the soles on ``sides``, each sole shrunk by ``margin`` [m]."""
         corners = []
         for side in sides:
             placement = state.frame_placement(self.sole_frames[side])
+            corners.append(self._corners(side, margin) @ placement.rotation.T + placement.translation)
+        return support_polygon(np.vstack(corners))
+
+    def _corners(self, side: str, margin: float) -> np.ndarray:
+        """A sole's corners (4 x 3, sole frame), shrunk by ``margin``, computed once."""
+        key = (side, margin)
+        corners = self._sole_corners.get(key)
+        if corners is None:
             sole = self.robot.foot(side).sole
-            if margin:
-                sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
-            corners.extend(placement.act(c) for c in sole.corners())
-        return support_polygon(np.array(corners))
+            sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
+            corners = self._sole_corners[key] = sole.corners()
+        return corners
 
     def polygon_after(self, state: ModelState, plan: StepPlan, margin: float = 0.0) -> np.ndarray:
         """The support polygon once ``plan`` has landed: the stance sole where it is and the swing sole at
@@ -107,11 +120,9 @@ class StepPlanner:
         corners = []
         for side, origin in ((plan.stance, None), (plan.swing, plan.foothold)):
             placement = state.frame_placement(self.sole_frames[side])
-            sole = self.robot.foot(side).sole
-            sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
-            shift = np.zeros(3) if origin is None else origin - placement.translation
-            corners.extend(placement.act(c) + shift for c in sole.corners())
-        return support_polygon(np.array(corners))
+            corners.append(self._corners(side, margin) @ placement.rotation.T
+                           + (placement.translation if origin is None else origin))
+        return support_polygon(np.vstack(corners))
 
     def step_helps(self, state: ModelState, plan: StepPlan, margin: float = 0.0) -> bool:
         """Whether the step brings the support nearer the capture point predicted at its touchdown than

@@ -429,7 +429,7 @@ class SteppingRecovery(Controller):
         cached = self._curves.get(name)
         if cached is None or cached[0] is not trajectory:
             times = np.linspace(trajectory.t0, trajectory.t0 + trajectory.duration, samples)
-            cached = self._curves[name] = (trajectory, np.array([trajectory.sample(t)[0] for t in times]))
+            cached = self._curves[name] = (trajectory, trajectory.positions(times))
         return cached[1]
 
     def record(self, solution, state: ModelState, values: dict, margin: float, phase: Phase | None) -> StepInfo:
