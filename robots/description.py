@@ -137,6 +137,12 @@ class Robot:
             raise RobotDescriptionError(f"{self.name} has no foot {side!r}; feet: {sorted(self.feet)}")
         return self.feet[side]
 
+    def leg_joints(self, side: str) -> list[str]:
+        """The actuated joints between the base and foot ``side``'s sole, base first."""
+        frame = self.model.frames[self.frame_id(self.foot(side).sole_frame)]
+        chain = [j for j in self.model.supports[frame.parentJoint] if j > 0]
+        return [self.model.names[j] for j in chain if self.model.names[j] in self.joint_names]
+
     def joint_index(self, joint: str) -> int:
         """Index of a 1-DoF joint in the actuated-joint vector."""
         if joint not in self.joint_names:

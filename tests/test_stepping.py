@@ -9,6 +9,7 @@ import pytest
 import robots
 from scenarios.controllers.step_planner import PlannerGains, StepPlanner
 from scenarios.controllers.stepping import SteppingGains, SteppingStack
+from scenarios.controllers.swing_ik import SwingLegIK
 from test_solvers import check_physics
 from wbc import ModelState
 from wbc.balance import capture_point, nearest_in_polygon
@@ -148,3 +149,33 @@ def test_the_capture_point_reference_asks_for_the_cop_that_slows_it_most(huron):
     xi = capture_point(state.com, state.com_velocity)
     pulled = nearest_in_polygon(xi + 3.0 / np.sqrt(omega2) * (xi - goal), both)
     assert s.linear.desired_rate(state)[:2] == pytest.approx(huron.mass * omega2 * (state.com[:2] - pulled))
+
+
+@pytest.mark.parametrize("name", ["huron_bent", "talos_legs"])
+def test_the_swing_ik_reaches_its_target_and_its_rates_are_its_differences(name):
+    """Thesis Sec. 7.1.3's θ_r from the swing sole's reference (PlaCo's KinematicsSolver): along a
+    0.3 m, 0.3 s swing the IK's sole is within 1 mm of the reference at every control step, the
+    stance sole stays put, and θ̇_r, θ̈_r are θ_r's finite differences."""
+    robot = robots.load(name)
+    dt = 1e-3
+    ik = SwingLegIK(robot, dt)
+    q = robot.nominal_configuration()
+    ik.start(q, "left", "right")
+    state = ModelState(robot).update(q, np.zeros(robot.nv))
+    start = state.frame_placement(robot.frame_id(robot.foot("left").sole_frame))
+    stance = state.frame_placement(robot.frame_id(robot.foot("right").sole_frame)).translation.copy()
+    thetas, rates = [], []
+    for k in range(300):
+        s = k / 299
+        target = pin.SE3(start.rotation, start.translation + [0.3 * s, 0.02 * s, 0.05 * np.sin(np.pi * s)])
+        theta, rate, acceleration = ik.reference(target, state.com, np.eye(3))
+        assert ik.sole_error(target) < 1e-3
+        if k > 1:
+            assert np.allclose(rate, (theta - thetas[-1]) / dt) and np.allclose(acceleration, (rate - rates[-1]) / dt)
+        thetas.append(theta)
+        rates.append(rate)
+    stance_now = ik.wrapper.get_T_world_frame(robot.foot("right").sole_frame)[:3, 3]
+    assert np.allclose(stance_now, stance, atol=1e-6)  # the hard stance task
+    assert ik.joints == robot.leg_joints("left") and len(theta) == 6
+    with pytest.raises(ParameterError, match="swing"):
+        SteppingGains(swing="teleport")

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from scenarios import Push, Scenario, run
+from scenarios.controllers import SteppingGains
 from scenarios.step_metrics import foot_slip, recovery_times, step_records, support_margins
 
 
@@ -14,14 +15,15 @@ def _after_touchdown(result) -> float:
     return float(result.log["t"][-1] - max(step["t"] + step["duration_s"] for step in steps))
 
 
-@pytest.mark.parametrize("robot, force, duration", [
-    ("talos_legs", (200.0, 0.0, 0.0), 3.4),  # the standing controller alone falls at 109 N forward
-    ("huron_bent", (150.0, 0.0, 0.0), 3.4),  # at 138 N
-    ("huron_bent", (-100.0, 0.0, 0.0), 3.8),  # at 77 N backward
-], ids=["talos-forward-200N", "huron-bent-forward-150N", "huron-bent-backward-100N"])
-def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration):
+@pytest.mark.parametrize("robot, force, duration, swing", [
+    ("talos_legs", (200.0, 0.0, 0.0), 3.4, "frame"),  # the standing controller alone falls at 109 N forward
+    ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame"),  # at 138 N
+    ("huron_bent", (-100.0, 0.0, 0.0), 3.8, "frame"),  # at 77 N backward
+    ("talos_legs", (150.0, 0.0, 0.0), 3.4, "ik"),  # the swing leg's joints on inverse-kinematics references
+], ids=["talos-forward-200N", "huron-bent-forward-150N", "huron-bent-backward-100N", "talos-forward-150N-ik"])
+def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swing):
     result = run(Scenario("step", robot=robot, controller="stepping", duration=duration,
-                          pushes=(Push(force, 1.0, 0.1, height=0.1),)))
+                          pushes=(Push(force, 1.0, 0.1, height=0.1),), stepping=SteppingGains(swing=swing)))
     m, log = result.metrics, result.log
     assert not m["fell"], m["fall_reason"]
     assert m["steps_taken"] >= 1 and len(m["steps"]) == m["steps_taken"]  # every step landed

@@ -2,11 +2,18 @@
 
 *When*: the CoP that would damp the momenta with small gains (Eq. 63–64, see
 :func:`wbc.balance.damped_momentum_cop`) leaves the support polygon by more
-than a margin. *Where*: the same CoP with large gains is the foot placement
-(the swing sole's centre goes there); the Bezier path ends at the midpoint of
-the placement and the stance sole, as the thesis's Sec. 7.1.2.2. The capture
-point (Eq. 61) is the alternative (``planner="capture_point"``), and is logged
-beside the momentum planner either way.
+than a margin. *Where* (the swing sole's centre goes there): by default the
+capture point predicted at touchdown, ``horizon`` seconds ahead, with the CoP
+held at the stance sole's point nearest it (the linear inverted pendulum's
+ξ(T) = p + (ξ₀ − p) e^{ωT}, :meth:`StepPlanner.predicted_capture`), a little
+further on; the thesis's foot placement, the same damped-momentum CoP with
+large gains (``planner="momentum"``), and the instantaneous capture point of
+Eq. 61 (``planner="capture_point"``) are the alternatives; all three are
+logged. The Bezier path ends at the midpoint of the placement and the stance
+sole, as the thesis's Sec. 7.1.2.2. A departure: the thesis's placement and
+the instantaneous capture point both ignore that the CoM keeps diverging over
+the stance sole until touchdown; with either, Talos legs fell at 150 and 200 N
+forward in pybullet, where the predicted capture point stands.
 
 The swing foot is the one on the side the CoM moves to (a push to the left
 steps the left foot); for a push mostly forward or backward, the less loaded
@@ -32,8 +39,12 @@ PLANNERS = ("momentum", "capture_point", "predicted_capture")
 @dataclass(frozen=True)
 class PlannerGains:
     """Eq. 63–64's dampings [1/s] for *when* (small) and *where* (large), the trigger margin [m]
-    (how far outside the support polygon the *when* CoP must be), and the reach: ``max_step``
-    [m] along x from the stance sole, the soles' lateral distance in [``min_width``, ``max_width``] [m]."""
+    (how far outside the support polygon the *when* CoP must be), ``planner`` (where the foothold
+    goes: ``"predicted_capture"``, ``"momentum"`` or ``"capture_point"``, see the module
+    docstring), ``capture_margin`` [m] (how far past the predicted capture point), the reach:
+    ``max_step`` [m] along x from the stance sole, the soles' lateral distance in [``min_width``,
+    ``max_width``] [m]; and ``lateral_threshold``: the swing foot follows the CoM's sideways
+    velocity once it exceeds this fraction of the forward one (and 2 cm/s)."""
 
     when_linear: float = 6.0
     when_angular: float = 2.0
@@ -45,7 +56,6 @@ class PlannerGains:
     min_width: float = 0.15
     max_width: float = 0.35
     lateral_threshold: float = 0.1
-    swing_time: float = 0.3
     capture_margin: float = 0.04
 
     def __post_init__(self) -> None:
@@ -75,10 +85,14 @@ class StepPlan:
 
 
 class StepPlanner:
-    """Decides when, which foot and where from the state (:mod:`module docstring <.step_planner>`)."""
+    """Decides when, which foot and where from the state (:mod:`module docstring <.step_planner>`).
+    ``horizon`` [s]: from the step's decision to touchdown (the stepping controller passes its
+    lift-off ramp plus its swing's duration), how far ahead the capture point is predicted."""
 
-    def __init__(self, robot, gains: PlannerGains) -> None:
-        self.robot, self.gains = robot, gains
+    def __init__(self, robot, gains: PlannerGains, horizon: float = 0.33) -> None:
+        if not horizon > 0:
+            raise ParameterError(f"the planner's horizon must be positive, got {horizon}")
+        self.robot, self.gains, self.horizon = robot, gains, float(horizon)
         self.sole_frames = {side: robot.frame_id(foot.sole_frame) for side, foot in robot.feet.items()}
         self.centre_offset = {side: np.array([(foot.sole.front - foot.sole.back) / 2, 0.0, 0.0])
                               for side, foot in robot.feet.items()}
@@ -129,7 +143,7 @@ class StepPlanner:
         the present support is: a trailing foot that cannot move towards it (a lateral push past the
         leading foot, which the legs may not cross) only takes weight off the support."""
         _, _, capture = self.cops(state)
-        predicted = self.predicted_capture(state, plan.stance, capture, self.gains.swing_time)
+        predicted = self.predicted_capture(state, plan.stance, capture, self.horizon)
         now = polygon_margin(predicted, self.polygon(state, list(self.sole_frames), margin))
         return polygon_margin(predicted, self.polygon_after(state, plan, margin)) > now + 1e-3
 
@@ -153,7 +167,7 @@ class StepPlanner:
         stance = next(side for side in self.robot.feet if side != swing)
         position = {side: state.frame_placement(fid).translation.copy() for side, fid in self.sole_frames.items()}
         width = max(self.gains.min_width, (1.0 if swing == "left" else -1.0) * (position[swing][1] - position[stance][1]))
-        foothold, midpoint = self.foothold(state, swing, stance, width, self.gains.swing_time)
+        foothold, midpoint = self.foothold(state, swing, stance, width, self.horizon)
         when, where, capture = self.cops(state)
         return StepPlan(swing, stance, position[swing], foothold, position[stance], midpoint, when, where, capture)
 

@@ -32,11 +32,12 @@ The stepping QP is Eq. 65–71 as a weighted QP of the library's tasks over (q̈
 following from the dynamics: w₁‖L̇_des − L̇‖² with L̇_des = m(k_L(c_r − c) + d_L(ċ_r − ċ) + c̈_r)
 (Eq. 66–67; the capture-point reference sets c_r, ċ_r to the present CoM and c̈_r = ω²(c − p)), w₂‖Ḣ_des − Ḣ‖² with Ḣ_des = −d_H H (Eq. 69 is d_H = 0), w₃‖θ̈_des − θ̈‖² with θ̈_des
 from a PD on the joints (Eq. 71); contact, dynamics and friction (the soles' wrench cones,
-Eq. 65), torque and joint limits. Departures, each written in :class:`SteppingGains`: the swing
-sole is tracked by a frame task in the same QP (what TSID users do) where the thesis gives the
-joints references from inverse kinematics, so that the swing foot's error is a task error the QP
-trades openly against the others; the trunk's orientation is held by a frame task, because Ḣ_des
-alone fixes no angle (the same reason as the standing controller's trunk feedback).
+Eq. 65), torque and joint limits. The swing leg: the thesis gives its joints references from inverse kinematics
+(``swing="ik"``, :mod:`.swing_ik`); the default tracks the swing sole with a frame task in the
+same QP instead (what TSID users do), so that the swing foot's error is a task error the QP
+trades openly against the others. Departures, each written in :class:`SteppingGains`; among
+them the trunk's orientation held by a frame task, because Ḣ_des alone fixes no angle (the same
+reason as the standing controller's trunk feedback).
 """
 
 from __future__ import annotations
@@ -57,8 +58,10 @@ from wbc.trajectories import BezierCom, GaussianSwing
 
 from .standing import STANDING_LOG, StandingGains, StandingPushRecovery
 from .step_planner import PlannerGains, StepPlan, StepPlanner
+from .swing_ik import SwingLegIK
 
 SINGLE_SUPPORT_COM = ("capture", "hold", "bezier")
+SWING_MODES = ("frame", "ik")
 PHASES = {"standing": 0, "swing": 1, "landing": 2}
 
 
@@ -99,7 +102,10 @@ class SteppingGains:
     ``replan``: re-plan the foothold from the current state during the first ``replan_until`` of
     the swing (a fraction of T), while the push may still be acting; the swing reference bends to
     the new foothold without a jump (:meth:`wbc.trajectories.GaussianSwing.retarget`).
-    ``swing_components``: the swing sole's frame-task components. ``planner``:
+    ``swing``: ``"frame"`` tracks the swing sole with a frame task in the QP (what TSID users do;
+    ``swing_components`` its components), ``"ik"`` gives the swing leg's joints references from
+    inverse kinematics (:mod:`.swing_ik`, the thesis's way), tracked by a joint task with the
+    same gain ``swing_kp`` and weight ``w_swing``. ``planner``:
     :class:`PlannerGains`; ``standing``: the standing controller's gains.
     """
 
@@ -133,6 +139,7 @@ class SteppingGains:
     capture_gain: float = 3.0
     replan: bool = True
     replan_until: float = 0.5
+    swing: str = "frame"
     swing_components: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
     planner: PlannerGains = field(default_factory=PlannerGains)
     standing: StandingGains = field(default_factory=StandingGains)
@@ -143,6 +150,8 @@ class SteppingGains:
                 raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
         if self.solver not in ("weighted", "hqp"):
             raise ParameterError(f"solver must be 'weighted' or 'hqp', got {self.solver!r}")
+        if self.swing not in SWING_MODES:
+            raise ParameterError(f"swing must be one of {SWING_MODES}, got {self.swing!r}")
         if self.single_support_com not in SINGLE_SUPPORT_COM:
             raise ParameterError(f"single_support_com must be one of {SINGLE_SUPPORT_COM}, got {self.single_support_com!r}")
         if not 0 < self.touchdown_window < 1:
@@ -171,7 +180,7 @@ class SteppingStack:
         self.posture = stack.add(PostureTask(PD(g.posture_kp), name="posture"), low, weight=g.w_posture)
         for side in robot.feet:
             stack.add(ForceRegularizationTask(side), low, weight=g.w_force)
-        self.swing_task: FrameTask | None = None
+        self.swing_task: FrameTask | PostureTask | None = None
         self.cop_target = np.full(2, np.nan)  # the CoP the capture-point reference asks for, x y
         self.qp = HierarchicalQP(on_failure="previous") if g.solver == "hqp" else WeightedQP(on_failure="previous")
 
@@ -184,6 +193,12 @@ class SteppingStack:
         law = PD(self.gains.swing_kp)
         task = FrameTask(self.robot.foot(side).sole_frame, law, pin.SE3(rotation, np.zeros(3)),
                          components=self.gains.swing_components, name="swing")
+        self.swing_task = self.stack.add(task, self.low, weight=self.gains.w_swing)
+        return self.swing_task
+
+    def track_swing_joints(self, side: str) -> PostureTask:
+        """The swing leg's joint task (``swing="ik"``), once its contact is gone."""
+        task = PostureTask(PD(self.gains.swing_kp), joints=self.robot.leg_joints(side), name="swing")
         self.swing_task = self.stack.add(task, self.low, weight=self.gains.w_swing)
         return self.swing_task
 
@@ -280,6 +295,10 @@ class Swing(Phase):
         s.posture.set_reference(ctrl.state.q[7:])
         base = state.frame_placement(ctrl.robot.frame_id(ctrl.robot.model.names[1]))
         s.trunk.set_reference(pin.SE3(_yaw_only(base.rotation), np.zeros(3)))
+        self.reference = np.full(3, np.nan)  # the swing sole's reference position, once tracked
+        if g.swing == "ik":
+            ctrl.swing_ik.start(state.q, plan.swing, plan.stance)
+            self.trunk = _yaw_only(base.rotation)
         s.lift(plan.swing, m.feet[plan.swing].normal_force)
         ctrl.steps.append({"t": t, "swing": plan.swing, "planned": plan.foothold.copy(), "start": plan.start.copy()})
 
@@ -303,7 +322,10 @@ class Swing(Phase):
             s.height.set_reference(c, dc, ddc)
         elapsed = t - self.t0 - g.lift_ramp
         if plan.swing not in s.stack.contacts and s.swing_task is None:
-            s.track_swing(plan.swing, self.rotation)
+            if g.swing == "ik":
+                s.track_swing_joints(plan.swing)
+            else:
+                s.track_swing(plan.swing, self.rotation)
         if g.replan and 0.0 <= elapsed < g.replan_until * g.step_duration:  # the push may still be acting
             remaining = g.step_duration - elapsed
             foothold, midpoint = ctrl.planner.foothold(s.state, plan.swing, plan.stance, self.width, remaining)
@@ -316,7 +338,11 @@ class Swing(Phase):
                 p = p.copy()
                 p[2] -= g.descend_speed * (elapsed - g.step_duration)
                 dp = np.array([0.0, 0.0, -g.descend_speed])
-            s.swing_task.set_reference(pin.SE3(self.rotation, p), np.r_[dp, np.zeros(3)], np.r_[ddp, np.zeros(3)])
+            self.reference = p
+            if g.swing == "ik":
+                s.swing_task.set_reference(*ctrl.swing_ik.reference(pin.SE3(self.rotation, p), s.state.com, self.trunk))
+            else:
+                s.swing_task.set_reference(pin.SE3(self.rotation, p), np.r_[dp, np.zeros(3)], np.r_[ddp, np.zeros(3)])
         solution = s.solve(t)
         height = s.state.frame_placement(ctrl.planner.sole_frames[plan.swing]).translation[2] - plan.foothold[2]
         landed = (elapsed >= g.touchdown_window * g.step_duration and height < g.touchdown_height
@@ -404,10 +430,11 @@ class SteppingRecovery(Controller):
         if not robot.floating_base or len(robot.feet) != 2:
             raise ParameterError(f"{robot.name}: stepping needs a floating-base biped with two feet")
         self.robot, self.gains, self.approach, self.mu, self.dt = robot, gains or SteppingGains(), approach, mu, dt
-        self.planner = StepPlanner(robot, self.gains.planner)
+        self.planner = StepPlanner(robot, self.gains.planner, self.gains.lift_ramp + self.gains.step_duration)
         self.stepping = SteppingStack(robot, self.gains, mu)
         self._steps: list[dict] = []
         self._curves: dict[str, tuple] = {}
+        self.swing_ik = SwingLegIK(robot, dt) if self.gains.swing == "ik" else None
         home = robot.nominal_configuration()[7:]
         self.phase: Phase = Standing(self, home, None, 0.0)
 
@@ -454,8 +481,8 @@ class SteppingRecovery(Controller):
             markers["swing_path"] = self._sampled("swing_path", current.swing.swing if isinstance(current, Landing)
                                                   else current.swing)
             com_reference = self.stepping.linear.position.copy()
-            if self.stepping.swing_task is not None:
-                reference = self.stepping.swing_task.reference.translation.copy()
+            if isinstance(current, Swing):
+                reference = current.reference.copy()
         out.update({"swing_ref_x": reference[0], "swing_ref_y": reference[1], "swing_ref_z": reference[2]})
         if com_reference is None and isinstance(self.phase, Standing):
             com_reference = self.phase.controller.com_reference.copy()
