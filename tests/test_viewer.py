@@ -99,13 +99,20 @@ def test_scene_tree_holds_the_robot_and_markers(recording, tmp_path):
     tree = dom.split('id="scene-tree">')[1].split("</pre>")[0].split("\n")
     assert "/meshcat/huron/visuals/pelvis_0" in tree
     assert any(n.startswith("/meshcat/huron/visuals/l_foot") for n in tree)
-    for marker in ("com", "cop", "push", "support/0", "forces/0", "step/capture/0", "step/swing_path/19"):
+    for marker in ("com", "cop", "push", "support/0", "forces/0"):
         assert f"/meshcat/markers/{marker}" in tree
     assert "/meshcat/markers/status" not in tree  # a texture cannot follow the animation
 
 
-def test_the_support_polygon_and_a_controllers_markers_follow_the_frames(recording):
-    _, viewer, _, _ = recording
+def test_the_support_polygon_and_a_controllers_markers_follow_the_frames():
+    viewer = MeshcatViewer(robots.load("huron"), record=False)
+    try:
+        _check_support_and_markers(viewer)
+    finally:
+        viewer.close()
+
+
+def _check_support_and_markers(viewer):
     q = robots.load("huron").nominal_configuration()
     square = np.array([[0.2, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.2, -0.1, 0.0]])
     curve = np.column_stack([np.linspace(0, 0.3, 50), np.zeros(50), np.linspace(0, 0.1, 50)])
@@ -116,8 +123,10 @@ def test_the_support_polygon_and_a_controllers_markers_follow_the_frames(recordi
     assert np.allclose(out["markers/support/4"][:3, :3], 1e-6 * np.eye(3))  # four edges: the rest hidden
     assert np.allclose(out["markers/step/capture/0"][:3, 3], [0.3, 0.05, 0.0])
     assert np.allclose(out["markers/step/swing_path/0"][:3, 3], curve[0])
-    assert np.allclose(out["markers/step/swing_path/19"][:3, 3], curve[-1])  # 20 samples of 50, ends kept
-    assert np.allclose(out["markers/step/foothold/0"][:3, :3], 1e-6 * np.eye(3))  # not given: hidden
+    assert np.allclose(out["markers/step/swing_path/11"][:3, 3], curve[-1])  # 12 samples of 50, ends kept
+    assert "markers/step/foothold/0" not in out  # never given: not drawn
+    out = viewer._transforms(Frame(q=q, markers={"foothold": np.array([[0.2, 0.1, 0.0]])}))
+    assert np.allclose(out["markers/step/capture/0"][:3, :3], 1e-6 * np.eye(3))  # given before, not now: hidden
     later = viewer._transforms(Frame(q=q))  # no polygon in the frame: the last one stays
     assert np.allclose(later["markers/support/0"], edge)
     with pytest.raises(ViewerError, match="corners"):
@@ -157,7 +166,7 @@ def test_live_page_shows_the_robot_markers_and_status(tmp_path):
         assert {"huron", "visuals", "pelvis_0", "markers", "com", "cop", "push", "support", "status"} <= titles
         # the page fills in as the server replays the scene over its websocket (slowly under
         # load): wait longer until the last node, the status text, is drawn
-        for wait in (4000, 8000, 16000):
+        for wait in (4000, 8000, 16000, 30000):
             pixels = _screenshot(viewer.url, tmp_path / "live.png", wait)
             if _status_text_pixels(pixels) > 200:
                 break

@@ -56,7 +56,7 @@ STATUS_LINE_SPACING = 0.13  # m
 STATUS_OFFSET = (-0.6, 1.0)  # status panel centre: along the camera's right vector, and height [m]
 # a controller's markers (StepInfo.markers, k x 3 points): colour, sphere radius [m], points drawn at most
 STEP_MARKERS = {"capture": (0xE377C2, 0.025, 1), "foothold": (0x17BECF, 0.035, 1), "cop_target": (0x3182BD, 0.015, 1),
-                "com_path": (0x1F77B4, 0.007, 20), "swing_path": (0x2CA02C, 0.007, 20)}
+                "com_path": (0x1F77B4, 0.007, 12), "swing_path": (0x2CA02C, 0.007, 12)}
 SUPPORT_EDGES = 8  # two rectangles' hull has at most 8 corners
 
 
@@ -215,6 +215,8 @@ class MeshcatViewer:
     def _setup_markers(self, max_forces: int) -> None:
         g, vis = self.g, self.vis
         material = lambda color, opacity=1.0: g.MeshLambertMaterial(color=color, opacity=opacity)  # noqa: E731
+        vis["markers/ground"].set_object(g.Box([3.0, 3.0, 0.002]), material(0xDDDDDD, 0.5))
+        vis["markers/ground"].set_transform(pin.SE3(np.eye(3), np.array([0, 0, -0.001])).homogeneous)
         vis["markers/com"].set_object(g.Sphere(0.03), material(COLORS["com"]))
         vis["markers/com_ground"].set_object(g.Cylinder(0.004, 0.03), material(COLORS["com"], 0.8))
         vis["markers/com_ref"].set_object(g.Sphere(0.02), material(COLORS["com_ref"], 0.7))
@@ -225,12 +227,20 @@ class MeshcatViewer:
         vis["markers/push"].set_object(g.Cylinder(1.0, 0.012), material(COLORS["push"]))
         for i in range(SUPPORT_EDGES):
             vis[f"markers/support/{i}"].set_object(g.Cylinder(1.0, 0.004), material(COLORS["polygon"]))
-        for name, (color, radius, count) in STEP_MARKERS.items():
-            for i in range(count):
-                vis[f"markers/step/{name}/{i}"].set_object(g.Sphere(radius), material(color, 0.85))
         self._support: np.ndarray | None = None
-        vis["markers/ground"].set_object(g.Box([3.0, 3.0, 0.002]), material(0xDDDDDD, 0.5))
-        vis["markers/ground"].set_transform(pin.SE3(np.eye(3), np.array([0, 0, -0.001])).homogeneous)
+        self._step_markers: set[str] = set()  # drawn once a frame first brings them
+
+    def _add_step_markers(self, names) -> None:
+        """Create the objects of a controller's markers on first use (a standing run has none)."""
+        g = self.g
+        for name in names:
+            if name in self._step_markers or name not in STEP_MARKERS:
+                continue
+            color, radius, count = STEP_MARKERS[name]
+            for i in range(count):
+                self.vis[f"markers/step/{name}/{i}"].set_object(
+                    g.Sphere(radius), g.MeshLambertMaterial(color=color, opacity=0.85))
+            self._step_markers.add(name)
 
     def set_camera(self, position=CAMERA_POSITION) -> None:
         """Put the camera at ``position`` (world frame, metres).
@@ -351,7 +361,9 @@ class MeshcatViewer:
                 out[f"markers/support/{i}"] = _arrow_transform(a, b - a)
             else:
                 out[f"markers/support/{i}"] = hidden
-        for name, (_, _, count) in STEP_MARKERS.items():
+        self._add_step_markers(frame.markers)
+        for name in self._step_markers:
+            count = STEP_MARKERS[name][2]
             points = np.asarray(frame.markers.get(name, np.zeros((0, 3))), float).reshape(-1, 3)
             if len(points) > count:  # a longer curve: evenly spaced samples of it
                 points = points[np.linspace(0, len(points) - 1, count).round().astype(int)]

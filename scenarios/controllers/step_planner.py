@@ -147,6 +147,16 @@ class StepPlanner:
         now = polygon_margin(predicted, self.polygon(state, list(self.sole_frames), margin))
         return polygon_margin(predicted, self.polygon_after(state, plan, margin)) > now + 1e-3
 
+    def worth_stepping(self, state: ModelState, plan: StepPlan, margin: float = 0.0) -> bool:
+        """Whether to take ``plan`` from double support: only if it captures the linear inverted
+        pendulum, the capture point predicted at touchdown inside the support after the step.
+        Sideways, with the CoM between the feet, the pendulum diverges over the stance sole all
+        through the swing, and the standing controller on both feet, rocking them and spinning
+        the trunk, saves what one step cannot."""
+        _, _, capture = self.cops(state)
+        predicted = self.predicted_capture(state, plan.stance, capture, self.horizon)
+        return polygon_margin(predicted, self.polygon_after(state, plan, margin)) >= 0
+
     def should_step(self, state: ModelState, sides) -> tuple[bool, float]:
         """Whether the *when* CoP is outside the support polygon by more than the margin, and its margin [m]."""
         when, _, _ = self.cops(state)

@@ -3,7 +3,8 @@ references, and the QP of Eq. 65–71 over contacts that come and go.
 
 Status: on Talos legs it steps and stands at 125–225 N forward (standing alone falls at 109 N); on
 the bent-knee HURON at 150 N forward and 100 N backward (standing alone: 138 N and 77 N); it falls
-at larger pushes, sideways, and after a second push during the swing. The README's table has the
+at larger pushes and after a second push during the swing; sideways it does not step (no step
+captures there) and survives what the standing controller does. The README's table has the
 sweep and the capturability bound beside it.
 
 The controller is a sequence of phases with explicit transitions:
@@ -99,7 +100,10 @@ class SteppingGains:
     tasks with large angular momentum rates that tipped the trunk. ``"bezier"`` is the thesis's
     path (Talos legs fell with it at 150 N forward); ``"hold"`` keeps the reference at the CoM's
     lift-off position.
-    ``replan``: re-plan the foothold from the current state during the first ``replan_until`` of
+    ``step_check``: when Eq. 63–64's CoP asks for a step, take it only if the capture point is
+    outside the support already or the step captures it (:meth:`.StepPlanner.worth_stepping`; a
+    departure: the thesis steps whenever that CoP leaves the support, and sideways that step made
+    bent-knee HURON fall at 125 N where standing survives 150 N). ``replan``: re-plan the foothold from the current state during the first ``replan_until`` of
     the swing (a fraction of T), while the push may still be acting; the swing reference bends to
     the new foothold without a jump (:meth:`wbc.trajectories.GaussianSwing.retarget`).
     ``swing``: ``"frame"`` tracks the swing sole with a frame task in the QP (what TSID users do;
@@ -137,6 +141,7 @@ class SteppingGains:
     solver: str = "weighted"
     single_support_com: str = "capture"
     capture_gain: float = 3.0
+    step_check: bool = True
     replan: bool = True
     replan_until: float = 0.5
     swing: str = "frame"
@@ -267,8 +272,11 @@ class Standing(Phase):
         nxt: Phase = self
         if step:
             plan = ctrl.planner.plan(state, {side: foot.normal_force for side, foot in m.feet.items()})
-            nxt = Swing(ctrl, plan, t, m)
-            ctrl.stepping.qp.hold_from(self.controller.qp.last)  # should the stepping QP fail at once
+            if ctrl.gains.step_check and not ctrl.planner.worth_stepping(state, plan, ctrl.gains.sole_margin):
+                plan = None  # standing on both feet does better than this step would
+            if plan is not None:
+                nxt = Swing(ctrl, plan, t, m)
+                ctrl.stepping.qp.hold_from(self.controller.qp.last)  # should the stepping QP fail at once
         return tau, ctrl.record(info.solution, state, values, margin, None), nxt
 
 
