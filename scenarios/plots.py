@@ -51,7 +51,7 @@ def _shade_phases(ax, t, phase):
 def _stepping_figure(log: dict, out_dir: str, title: str) -> str:
     t, phase = log["t"], log["phase"]
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
-    for k, side in enumerate(("left", "right")):
+    for k, side in enumerate(log["feet"]):
         axes[0].plot(t, log["soles"][:, k, 0], lw=1.2, label=f"{side} sole x")
         axes[0].plot(t, log["soles"][:, k, 2], lw=1.2, label=f"{side} sole z")
         axes[2].plot(t, log["foot_fz"][:, k], lw=1.0, label=f"{side} foot")

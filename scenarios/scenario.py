@@ -231,6 +231,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     arrays["ankle_x"] = np.array(ankle_x)
     corners_x = robot.sole_corners(q0)[:, 0]
     arrays["sole_x"] = np.array([corners_x.min(), corners_x.max()])
+    arrays["feet"] = np.array(list(robot.feet))  # the order of the per-foot columns
     metrics = compute_metrics(arrays, scenario.pushes, robot.joint_names, fell, reason, wall, controller.steps)
     metrics["scenario"] = scenario.name
     metrics["robot"] = scenario.robot

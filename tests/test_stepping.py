@@ -29,7 +29,7 @@ def _moving(robot, velocity):
 
 
 def test_the_planner_steps_only_when_the_damped_cop_leaves_the_support(huron):
-    planner = StepPlanner(huron, PlannerGains())
+    planner = StepPlanner(huron, PlannerGains(), 0.3)
     still = _moving(huron, [0.0, 0.0, 0.0])
     step, margin = planner.should_step(still, ["left", "right"])
     assert not step and margin > 0.04  # the CoM is 6 mm ahead of the ankles, inside the soles
@@ -45,7 +45,7 @@ def test_the_planner_steps_only_when_the_damped_cop_leaves_the_support(huron):
 
 
 def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
-    planner = StepPlanner(huron, PlannerGains(planner="momentum"))  # the foothold at Eq. 63-64's CoP
+    planner = StepPlanner(huron, PlannerGains(planner="momentum"), 0.3)  # the foothold at Eq. 63-64's CoP
     loads = {"left": 150.0, "right": 210.0}
     forward = planner.plan(_moving(huron, [0.6, 0.0, 0.0]), loads)
     assert forward.swing == "left" and forward.stance == "right"  # forward: the less loaded foot
@@ -65,28 +65,44 @@ def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
         PlannerGains(planner="oracle")
 
 
-def test_the_predicted_capture_point_by_hand(huron):
-    """The default foothold: the capture point T from now with the CoP held at the stance sole's
-    point nearest it, ξ(T) = p + (ξ₀ − p) e^{ωT}, moved ``capture_margin`` further on."""
-    gains = PlannerGains()
-    planner = StepPlanner(huron, gains)
+def _pendulum(com, velocity, cop, height, duration, dt=1e-5):
+    """The capture point after ``duration`` of the linear inverted pendulum on the fixed CoP, by
+    integration (x y)."""
+    c, v = np.array(com[:2], float), np.array(velocity[:2], float)
+    omega2 = 9.81 / height
+    for _ in range(int(round(duration / dt))):
+        v = v + omega2 * (c - cop) * dt
+        c = c + v * dt
+    return c + v / np.sqrt(omega2)
+
+
+def test_the_predicted_capture_point_is_the_pendulums(huron):
+    """The default foothold: the capture point T from now with the CoP held at the point of the
+    stance sole (shrunk by the controller's CoP margin) nearest it, checked against an integration
+    of the pendulum, then moved ``capture_margin`` further on."""
+    gains = PlannerGains(capture_margin=0.04)
+    margin = 0.015
+    planner = StepPlanner(huron, gains, 0.3, cop_margin=margin)
     sole = huron.foot("right").sole
-    for speed in (0.6, 1.2):  # the capture point inside the stance sole along x, then past its toe
+    for speed in (0.5, 1.2):  # the capture point inside the stance sole along x, then past its toe
         state = _moving(huron, [speed, 0.0, 0.0])
         xi = planner.cops(state)[2]
         origin = state.frame_placement(planner.sole_frames["right"]).translation
-        cop = np.clip(xi, origin[:2] + [-sole.back, -sole.half_width], origin[:2] + [sole.front, sole.half_width])
-        grown = cop + (xi - cop) * np.exp(np.sqrt(9.81 / state.com[2]) * 0.3)
-        expected = grown + gains.capture_margin * (grown - cop) / np.linalg.norm(grown - cop)
-        assert planner.predicted_capture(state, "right", xi, 0.3) == pytest.approx(expected)
-        assert expected[1] > 0.05  # with the CoM between the feet it falls towards the swing side
+        # the upright nominal stance: the sole is axis-aligned, its CoP box is its rectangle shrunk
+        cop = np.clip(xi, origin[:2] + [-sole.back + margin, -sole.half_width + margin],
+                      origin[:2] + [sole.front - margin, sole.half_width - margin])
+        grown = _pendulum(state.com, state.com_velocity, cop, state.com[2], 0.3)
+        predicted = planner.predicted_capture(state, "right", xi, 0.3)
+        assert np.linalg.norm(predicted - grown) == pytest.approx(gains.capture_margin, abs=1e-3)
+        assert (predicted - grown) @ (grown - cop) > 0  # the margin is further on, away from the CoP
+        assert predicted[1] > 0.05  # with the CoM between the feet it falls towards the swing side
         if speed < 1.0:
-            assert xi[0] < origin[0] + sole.front and expected[0] == pytest.approx(xi[0], abs=1e-3)
+            assert xi[0] < origin[0] + sole.front - margin and grown[0] == pytest.approx(xi[0], abs=1e-3)
         else:
-            assert expected[0] > xi[0] + 0.1
-        # the swing sole's centre goes there (laterally within the reach)
+            assert grown[0] > xi[0] + 0.1
+        # the swing sole's centre goes there (within the reach)
         foothold, _ = planner.foothold(state, "left", "right", 0.155, 0.3)
-        assert foothold[0] + (sole.front - sole.back) / 2 == pytest.approx(min(expected[0], origin[0] + (
+        assert foothold[0] + (sole.front - sole.back) / 2 == pytest.approx(min(predicted[0], origin[0] + (
             sole.front - sole.back) / 2 + gains.max_step))
 
 
@@ -111,7 +127,7 @@ def test_single_support_after_a_lift_off_ramp(name):
     for k in range(1, 11):
         solution = s.solve(k * dt)
         assert solution.normal_force("left") <= start * (1 - (k - 1) * dt / ramp) + 1e-6
-    assert solution.normal_force("left") < 0.11 * start
+    assert solution.normal_force("left") <= 0.1 * start + 1e-6  # 9/10 of the ramp: a tenth of the force
     solution = s.solve(ramp + 1.5 * dt)
     assert "left" not in solution.problem.contacts and "f:left" not in solution.layout
     rotation = s.state.frame_placement(robot.frame_id(robot.foot("left").sole_frame)).rotation.copy()
@@ -133,7 +149,7 @@ def test_the_capture_point_reference_asks_for_the_cop_that_slows_it_most(huron):
     (its toe for a fast forward CoM); after touchdown p also pulls the capture point to the goal."""
     s = SteppingStack(huron, SteppingGains(), 0.9)
     state = s.state.update(*_qv(huron, [1.2, 0.0, 0.0]))
-    planner = StepPlanner(huron, PlannerGains())
+    planner = StepPlanner(huron, PlannerGains(), 0.3)
     margin = 0.015
     sole = planner.polygon(state, ["right"], margin)
     s.follow_capture_point(sole, None, 0.0, state.com[2])
@@ -152,10 +168,11 @@ def test_the_capture_point_reference_asks_for_the_cop_that_slows_it_most(huron):
 
 
 @pytest.mark.parametrize("name", ["huron_bent", "talos_legs"])
-def test_the_swing_ik_reaches_its_target_and_its_rates_are_its_differences(name):
+def test_the_swing_ik_reaches_its_target_from_the_measured_base(name):
     """Thesis Sec. 7.1.3's θ_r from the swing sole's reference (PlaCo's KinematicsSolver): along a
-    0.3 m, 0.3 s swing the IK's sole is within 1 mm of the reference at every control step, the
-    stance sole stays put, and θ̇_r, θ̈_r are θ_r's finite differences."""
+    0.2 m, 0.3 s swing the IK's sole is within 1 mm of the reference at every control step; the base
+    and the stance leg stay where the measured configuration has them (also when it moves: a
+    pitched trunk); θ̈_r has no start-up spike and stays that of a smooth motion."""
     robot = robots.load(name)
     dt = 1e-3
     ik = SwingLegIK(robot, dt)
@@ -163,19 +180,24 @@ def test_the_swing_ik_reaches_its_target_and_its_rates_are_its_differences(name)
     ik.start(q, "left", "right")
     state = ModelState(robot).update(q, np.zeros(robot.nv))
     start = state.frame_placement(robot.frame_id(robot.foot("left").sole_frame))
-    stance = state.frame_placement(robot.frame_id(robot.foot("right").sole_frame)).translation.copy()
-    thetas, rates = [], []
+    stance = [7 + robot.joint_index(j) for j in robot.leg_joints("right")]
+    accelerations = []
     for k in range(300):
         s = k / 299
-        target = pin.SE3(start.rotation, start.translation + [0.3 * s, 0.02 * s, 0.05 * np.sin(np.pi * s)])
-        theta, rate, acceleration = ik.reference(target, state.com, np.eye(3))
+        target = pin.SE3(start.rotation, start.translation + [0.2 * s, 0.02 * s, 0.05 * np.sin(np.pi * s)])
+        measured = q.copy()
+        measured[3:7] = pin.Quaternion(pin.utils.rotate("y", 0.05 * s)).coeffs()  # the trunk pitches
+        theta, rate, acceleration = ik.reference(target, measured)
         assert ik.sole_error(target) < 1e-3
-        if k > 1:
-            assert np.allclose(rate, (theta - thetas[-1]) / dt) and np.allclose(acceleration, (rate - rates[-1]) / dt)
-        thetas.append(theta)
-        rates.append(rate)
-    stance_now = ik.wrapper.get_T_world_frame(robot.foot("right").sole_frame)[:3, 3]
-    assert np.allclose(stance_now, stance, atol=1e-6)  # the hard stance task
+        placed = np.asarray(ik.wrapper.state.q)
+        assert np.allclose(placed[:7], measured[:7]) and np.allclose(placed[stance], measured[stance])
+        if k < 2:
+            assert not np.any(acceleration)  # too few samples for a second difference
+        accelerations.append(np.abs(acceleration).max())
+    assert max(accelerations) < 200.0  # rad/s²: a 0.3 s swing, not 1/dt² noise
     assert ik.joints == robot.leg_joints("left") and len(theta) == 6
+
+
+def test_swing_modes_are_checked():
     with pytest.raises(ParameterError, match="swing"):
         SteppingGains(swing="teleport")

@@ -29,7 +29,7 @@ def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swin
     assert m["steps_taken"] >= 1 and len(m["steps"]) == m["steps_taken"]  # every step landed
     first = m["steps"][0]
     assert np.sign(first["length_x_m"]) == np.sign(force[0]) and abs(first["length_x_m"]) > 0.1  # along the push
-    # touchdown is where the sole meets the ground: bent-knee HURON's comes early, 0.17 m short of the
+    # touchdown is where the sole meets the ground: bent-knee HURON's comes early, 0.14 m short of the
     # foothold at 150 N forward (its swing sole sags under the stance hip's torque limit); the bound
     # catches a sole that lands nowhere near its plan
     assert abs(first["touchdown_error_x_m"]) < 0.25 and abs(first["touchdown_error_y_m"]) < 0.1
@@ -37,7 +37,7 @@ def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swin
     tail = log["t"] >= log["t"][-1] - 0.5
     assert np.all(log["phase"][tail] == 0.0)  # the standing controller is back in charge
     assert np.all(log["foot_contact"][tail] > 0.5)  # both soles on the ground...
-    assert np.all(np.abs(log["soles"][tail][:, :, 2]) < 0.005)  # ...and flat on it
+    assert np.all(np.abs(log["sole_corners"][tail][..., 2]) < 0.005)  # ...and flat on it: every corner
     assert np.all(np.linalg.norm(log["com_velocity"][tail][:, :2], axis=1) < 0.05)
     assert m["recovery_time_x_s"] is not None and m["recovery_time_y_s"] is not None  # settled over the new support
 

@@ -4,8 +4,8 @@ continuity, velocities and accelerations against finite differences), and Eq. 61
 import numpy as np
 import pytest
 
-from wbc.balance import (capturable_impulse, capture_point, damped_momentum_cop, nearest_in_polygon, polygon_margin,
-                         support_polygon)
+from wbc.balance import (capturable_impulse, capture_point, damped_momentum_cop, nearest_in_polygon, polygon_centroid,
+                         polygon_margin, support_polygon)
 from wbc.errors import ParameterError, StateError
 from wbc.trajectories import BezierCom, GaussianSwing, quintic
 
@@ -104,6 +104,20 @@ def test_nearest_point_of_a_polygon():
     assert np.allclose(nearest_in_polygon([1.5, -2.0], square), [1.0, 0.0])  # past a corner: the corner
     diamond = support_polygon(np.array([[1, 0], [0, 1], [-1, 0], [0, -1]]))
     assert np.allclose(nearest_in_polygon([1.0, 1.0], diamond), [0.5, 0.5])
+
+
+def test_polygon_centroid_is_the_area_centroid():
+    square = support_polygon(np.array([[0, 0], [2, 0], [2, 1], [0, 1]]))
+    assert np.allclose(polygon_centroid(square), [1.0, 0.5])
+    # two soles, the left 0.3 m ahead: the hull's area centroid, not its vertices' mean
+    soles = np.array([[0.1, -0.15], [0.1, -0.05], [-0.1, -0.05], [-0.1, -0.15],
+                      [0.4, 0.15], [0.4, 0.05], [0.2, 0.05], [0.2, 0.15]])
+    hull = support_polygon(soles)
+    centroid = polygon_centroid(hull)
+    assert polygon_margin(centroid, hull) > 0 and centroid[1] == pytest.approx(0.0, abs=1e-12)
+    assert centroid[0] == pytest.approx(0.15)  # by symmetry about the middle of the two soles
+    with pytest.raises(StateError, match="centroid"):
+        polygon_centroid(hull[::-1])  # clockwise
 
 
 def test_a_retargeted_swing_bends_without_a_jump():

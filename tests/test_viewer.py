@@ -105,32 +105,35 @@ def test_scene_tree_holds_the_robot_and_markers(recording, tmp_path):
 
 
 def test_the_support_polygon_and_a_controllers_markers_follow_the_frames():
-    viewer = MeshcatViewer(robots.load("huron"), record=False)
+    viewer = MeshcatViewer(robots.load("huron"), record=True)
     try:
-        _check_support_and_markers(viewer)
+        q = robots.load("huron").nominal_configuration()
+        square = np.array([[0.2, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.2, -0.1, 0.0]])
+        curve = np.column_stack([np.linspace(0, 0.3, 50), np.zeros(50), np.linspace(0, 0.1, 50)])
+        for k in range(3):  # a few frames before any marker
+            viewer.show(k / 30, Frame(q=q))
+        frame = Frame(q=q, support=square, markers={"capture": np.array([[0.3, 0.05, 0.0]]), "swing_path": curve})
+        out = viewer._transforms(frame)
+        assert np.allclose(out["markers/support/1"][:3, 3], square[1])  # the polygon's corners
+        assert out["markers/support/4"][2, 3] < -1.0  # four corners: the rest hidden, below the ground
+        assert np.allclose(out["markers/step/capture/0"][:3, 3], [0.3, 0.05, 0.0])
+        assert np.allclose(out["markers/step/swing_path/0"][:3, 3], curve[0])
+        assert np.allclose(out["markers/step/swing_path/11"][:3, 3], curve[-1])  # 12 samples of 50, ends kept
+        assert "markers/step/foothold/0" not in out  # never given: not drawn
+        viewer.show(3 / 30, frame)
+        # a marker created at frame 3 is hidden in the recording before it (keyframes keep positions only)
+        clips = {str(path.lower()): clip for path, clip in viewer.animation.clips.items()}
+        track = clips["/meshcat/markers/step/capture/0"].tracks["position"]
+        assert track.frames == [0, 2, 3]
+        assert track.values[0][2] < -1.0 and track.values[1][2] < -1.0 and np.allclose(track.values[2], [0.3, 0.05, 0.0])
+        out = viewer._transforms(Frame(q=q, markers={"foothold": np.array([[0.2, 0.1, 0.0]])}))
+        assert out["markers/step/capture/0"][2, 3] < -1.0  # given before, not now: hidden
+        later = viewer._transforms(Frame(q=q))  # no polygon in the frame: the last one stays
+        assert np.allclose(later["markers/support/1"][:3, 3], square[1])
+        with pytest.raises(ViewerError, match="corners"):
+            viewer.set_support_polygon(np.zeros((12, 3)))
     finally:
         viewer.close()
-
-
-def _check_support_and_markers(viewer):
-    q = robots.load("huron").nominal_configuration()
-    square = np.array([[0.2, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.2, -0.1, 0.0]])
-    curve = np.column_stack([np.linspace(0, 0.3, 50), np.zeros(50), np.linspace(0, 0.1, 50)])
-    out = viewer._transforms(Frame(q=q, support=square, markers={"capture": np.array([[0.3, 0.05, 0.0]]),
-                                                                 "swing_path": curve}))
-    edge = out["markers/support/0"]  # a unit cylinder stretched from the first corner to the second
-    assert np.allclose(edge[:3, 3], 0.5 * (square[0] + square[1])) and np.linalg.norm(edge[:3, 1]) == pytest.approx(0.3)
-    assert np.allclose(out["markers/support/4"][:3, :3], 1e-6 * np.eye(3))  # four edges: the rest hidden
-    assert np.allclose(out["markers/step/capture/0"][:3, 3], [0.3, 0.05, 0.0])
-    assert np.allclose(out["markers/step/swing_path/0"][:3, 3], curve[0])
-    assert np.allclose(out["markers/step/swing_path/11"][:3, 3], curve[-1])  # 12 samples of 50, ends kept
-    assert "markers/step/foothold/0" not in out  # never given: not drawn
-    out = viewer._transforms(Frame(q=q, markers={"foothold": np.array([[0.2, 0.1, 0.0]])}))
-    assert np.allclose(out["markers/step/capture/0"][:3, :3], 1e-6 * np.eye(3))  # given before, not now: hidden
-    later = viewer._transforms(Frame(q=q))  # no polygon in the frame: the last one stays
-    assert np.allclose(later["markers/support/0"], edge)
-    with pytest.raises(ViewerError, match="corners"):
-        viewer.set_support_polygon(np.zeros((12, 3)))
 
 
 def test_saving_without_recording_is_an_error():

@@ -104,6 +104,18 @@ def support_polygon(points: np.ndarray) -> np.ndarray:
     return np.array(hull)
 
 
+def polygon_centroid(polygon: np.ndarray) -> np.ndarray:
+    """The area centroid (x, y) of a convex counter-clockwise polygon (the shoelace formula)."""
+    xy = np.asarray(polygon, float)[:, :2]
+    x, y = xy[:, 0], xy[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = 0.5 * cross.sum()
+    if not area > 0:
+        raise StateError(f"a polygon of area {area:.3g} m² has no centroid (need counter-clockwise, non-degenerate)")
+    return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * area)
+
+
 def _edges(polygon: np.ndarray) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     corners = [(float(x), float(y)) for x, y in np.asarray(polygon, float)[:, :2]]
     return list(zip(corners, corners[1:] + corners[:1]))

@@ -2,8 +2,8 @@
 
 The robot's visual geometry is drawn by Pinocchio's ``MeshcatVisualizer``
 (primitive shapes for HURON, meshes for Talos). Markers: the CoM and its
-ground projection, the CoM reference, the measured CoP, the support polygon
-of the moment (redrawn as the feet come and go), one arrow per contact force
+ground projection, the CoM reference, the measured CoP, the corners of the
+support polygon of the moment (redrawn as the feet come and go), one arrow per contact force
 and the push while it acts, a controller's own markers (:data:`STEP_MARKERS`:
 the stepping controller's capture point, planned foothold, the CoP its CoM
 reference asks for, the Bezier CoM path when it is the reference and the swing
@@ -57,7 +57,11 @@ STATUS_OFFSET = (-0.6, 1.0)  # status panel centre: along the camera's right vec
 # a controller's markers (StepInfo.markers, k x 3 points): colour, sphere radius [m], points drawn at most
 STEP_MARKERS = {"capture": (0xE377C2, 0.025, 1), "foothold": (0x17BECF, 0.035, 1), "cop_target": (0x3182BD, 0.015, 1),
                 "com_path": (0x1F77B4, 0.007, 12), "swing_path": (0x2CA02C, 0.007, 12)}
-SUPPORT_EDGES = 8  # two rectangles' hull has at most 8 corners
+SUPPORT_CORNERS = 8  # two rectangles' hull has at most 8 corners
+# a marker's transform while it has nothing to show: shrunk (live), and out of sight below the ground
+# (a recording keeps positions and orientations, not scales)
+HIDDEN = np.diag([1e-6, 1e-6, 1e-6, 1.0])
+HIDDEN[2, 3] = -10.0
 
 
 class ViewerError(WbcError, RuntimeError):
@@ -225,8 +229,8 @@ class MeshcatViewer:
         for i in range(max_forces):
             vis[f"markers/forces/{i}"].set_object(g.Cylinder(1.0, 0.006), material(COLORS["force"], 0.9))
         vis["markers/push"].set_object(g.Cylinder(1.0, 0.012), material(COLORS["push"]))
-        for i in range(SUPPORT_EDGES):
-            vis[f"markers/support/{i}"].set_object(g.Cylinder(1.0, 0.004), material(COLORS["polygon"]))
+        for i in range(SUPPORT_CORNERS):  # corners, not edges: an edge needs a scale, which recordings drop
+            vis[f"markers/support/{i}"].set_object(g.Sphere(0.008), material(COLORS["polygon"]))
         self._support: np.ndarray | None = None
         self._step_markers: set[str] = set()  # drawn once a frame first brings them
 
@@ -238,8 +242,12 @@ class MeshcatViewer:
                 continue
             color, radius, count = STEP_MARKERS[name]
             for i in range(count):
-                self.vis[f"markers/step/{name}/{i}"].set_object(
-                    g.Sphere(radius), g.MeshLambertMaterial(color=color, opacity=0.85))
+                path = f"markers/step/{name}/{i}"
+                self.vis[path].set_object(g.Sphere(radius), g.MeshLambertMaterial(color=color, opacity=0.85))
+                if self.animation is not None and self.frames:  # hidden in the recording until now
+                    for frame in sorted({0, self.frames - 1}):
+                        with self.animation.at_frame(self.vis, frame) as target:
+                            target[path].set_transform(HIDDEN)
             self._step_markers.add(name)
 
     def set_camera(self, position=CAMERA_POSITION) -> None:
@@ -327,7 +335,7 @@ class MeshcatViewer:
             T = self.visual_data.oMg[i].homogeneous.copy()
             T[:3, :3] = T[:3, :3] @ np.diag(geom.meshScale)
             out[self.viz.getViewerNodeName(geom, pin.GeometryType.VISUAL)] = T
-        hidden = np.diag([1e-6, 1e-6, 1e-6, 1.0])
+        hidden = HIDDEN
 
         def at(point, rotate_to_z=False):
             T = np.eye(4)
@@ -355,12 +363,8 @@ class MeshcatViewer:
         if frame.support is not None:
             self._support = np.asarray(frame.support, float)
         corners = self._support if self._support is not None else np.zeros((0, 3))
-        for i in range(SUPPORT_EDGES):
-            if i < len(corners) and len(corners) >= 2:
-                a, b = corners[i], corners[(i + 1) % len(corners)]
-                out[f"markers/support/{i}"] = _arrow_transform(a, b - a)
-            else:
-                out[f"markers/support/{i}"] = hidden
+        for i in range(SUPPORT_CORNERS):
+            out[f"markers/support/{i}"] = at(corners[i]) if i < len(corners) else hidden
         self._add_step_markers(frame.markers)
         for name in self._step_markers:
             count = STEP_MARKERS[name][2]
@@ -403,11 +407,11 @@ class MeshcatViewer:
         return T
 
     def set_support_polygon(self, corners: np.ndarray) -> None:
-        """The support polygon (k x 3 corners in order, at most :data:`SUPPORT_EDGES`) drawn from the next
-        frame on, until a frame brings its own."""
+        """The support polygon (k x 3 corners in order, at most :data:`SUPPORT_CORNERS`) drawn from the
+        next frame on, until a frame brings its own."""
         corners = np.asarray(corners, float)
-        if corners.ndim != 2 or corners.shape[1] != 3 or not 2 <= len(corners) <= SUPPORT_EDGES:
-            raise ViewerError(f"a support polygon is 2 to {SUPPORT_EDGES} corners (k x 3), got shape {corners.shape}")
+        if corners.ndim != 2 or corners.shape[1] != 3 or not 2 <= len(corners) <= SUPPORT_CORNERS:
+            raise ViewerError(f"a support polygon is 2 to {SUPPORT_CORNERS} corners (k x 3), got shape {corners.shape}")
         self._support = corners
 
     def displayed_fps(self) -> float | None:

@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from robots.description import SoleRectangle
-from wbc.balance import capture_point, damped_momentum_cop, polygon_margin, support_polygon
+from wbc.balance import (GRAVITY, capture_point, damped_momentum_cop, nearest_in_polygon, polygon_centroid,
+                         polygon_margin, support_polygon)
 from wbc.errors import ParameterError
 from wbc.state import ModelState
 
@@ -41,7 +42,9 @@ class PlannerGains:
     """Eq. 63–64's dampings [1/s] for *when* (small) and *where* (large), the trigger margin [m]
     (how far outside the support polygon the *when* CoP must be), ``planner`` (where the foothold
     goes: ``"predicted_capture"``, ``"momentum"`` or ``"capture_point"``, see the module
-    docstring), ``capture_margin`` [m] (how far past the predicted capture point), the reach:
+    docstring), ``capture_margin`` [m] (how far past the predicted capture point; 0: the prediction
+    holds the CoP where the controller asks for it, 1.5 cm inside the stance sole's edge, and so
+    already lands 4 cm past a prediction with the CoP on the edge), the reach:
     ``max_step`` [m] along x from the stance sole, the soles' lateral distance in [``min_width``,
     ``max_width``] [m]; and ``lateral_threshold``: the swing foot follows the CoM's sideways
     velocity once it exceeds this fraction of the forward one (and 2 cm/s)."""
@@ -56,7 +59,7 @@ class PlannerGains:
     min_width: float = 0.15
     max_width: float = 0.35
     lateral_threshold: float = 0.1
-    capture_margin: float = 0.04
+    capture_margin: float = 0.0
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:
@@ -71,7 +74,8 @@ class PlannerGains:
 class StepPlan:
     """A planned step: the swing and stance sides, the swing sole's start and target positions
     (sole frame origins, world), the stance sole's position, the new support's middle (the
-    midpoint of the two sole centres after the step, x y) and the CoPs that decided it."""
+    midpoint of the two sole centres after the step, x y) and the least lateral distance of the
+    soles [m] (the present stance width, at least ``min_width``: the legs never cross)."""
 
     swing: str
     stance: str
@@ -79,20 +83,19 @@ class StepPlan:
     foothold: np.ndarray
     stance_position: np.ndarray
     midpoint: np.ndarray
-    when_cop: np.ndarray
-    where_cop: np.ndarray
-    capture: np.ndarray
+    width: float
 
 
 class StepPlanner:
     """Decides when, which foot and where from the state (:mod:`module docstring <.step_planner>`).
-    ``horizon`` [s]: from the step's decision to touchdown (the stepping controller passes its
-    lift-off ramp plus its swing's duration), how far ahead the capture point is predicted."""
+    ``horizon`` [s]: from the step's decision to touchdown, how far ahead the capture point is
+    predicted; ``cop_margin`` [m]: how far inside the stance sole's edges the CoP is held until then.
+    The stepping controller passes its lift-off ramp plus its swing's duration, and its sole margin."""
 
-    def __init__(self, robot, gains: PlannerGains, horizon: float = 0.33) -> None:
-        if not horizon > 0:
-            raise ParameterError(f"the planner's horizon must be positive, got {horizon}")
-        self.robot, self.gains, self.horizon = robot, gains, float(horizon)
+    def __init__(self, robot, gains: PlannerGains, horizon: float, cop_margin: float = 0.0) -> None:
+        if not horizon > 0 or not cop_margin >= 0:
+            raise ParameterError(f"the planner needs horizon > 0 and cop_margin >= 0, got {horizon}, {cop_margin}")
+        self.robot, self.gains, self.horizon, self.cop_margin = robot, gains, float(horizon), float(cop_margin)
         self.sole_frames = {side: robot.frame_id(foot.sole_frame) for side, foot in robot.feet.items()}
         self.centre_offset = {side: np.array([(foot.sole.front - foot.sole.back) / 2, 0.0, 0.0])
                               for side, foot in robot.feet.items()}
@@ -128,6 +131,10 @@ class StepPlanner:
             corners = self._sole_corners[key] = sole.corners()
         return corners
 
+    def support_middle(self, state: ModelState) -> np.ndarray:
+        """The middle of the double support (x, y): its polygon's area centroid."""
+        return polygon_centroid(self.polygon(state, list(self.sole_frames)))
+
     def polygon_after(self, state: ModelState, plan: StepPlan, margin: float = 0.0) -> np.ndarray:
         """The support polygon once ``plan`` has landed: the stance sole where it is and the swing sole at
         the foothold with its present orientation, each shrunk by ``margin``."""
@@ -148,12 +155,16 @@ class StepPlanner:
         return polygon_margin(predicted, self.polygon_after(state, plan, margin)) > now + 1e-3
 
     def worth_stepping(self, state: ModelState, plan: StepPlan, margin: float = 0.0) -> bool:
-        """Whether to take ``plan`` from double support: only if it captures the linear inverted
-        pendulum, the capture point predicted at touchdown inside the support after the step.
+        """Whether to take ``plan`` from double support: if the capture point is outside the support
+        already (the linear inverted pendulum cannot stop there, a step is the only way), or if the
+        step captures the pendulum, the capture point predicted at touchdown (``capture_margin``
+        further on included) inside the support after the step; soles shrunk by ``margin``.
         Sideways, with the CoM between the feet, the pendulum diverges over the stance sole all
         through the swing, and the standing controller on both feet, rocking them and spinning
         the trunk, saves what one step cannot."""
         _, _, capture = self.cops(state)
+        if polygon_margin(capture, self.polygon(state, list(self.sole_frames), margin)) < 0:
+            return True
         predicted = self.predicted_capture(state, plan.stance, capture, self.horizon)
         return polygon_margin(predicted, self.polygon_after(state, plan, margin)) >= 0
 
@@ -178,8 +189,7 @@ class StepPlanner:
         position = {side: state.frame_placement(fid).translation.copy() for side, fid in self.sole_frames.items()}
         width = max(self.gains.min_width, (1.0 if swing == "left" else -1.0) * (position[swing][1] - position[stance][1]))
         foothold, midpoint = self.foothold(state, swing, stance, width, self.horizon)
-        when, where, capture = self.cops(state)
-        return StepPlan(swing, stance, position[swing], foothold, position[stance], midpoint, when, where, capture)
+        return StepPlan(swing, stance, position[swing], foothold, position[stance], midpoint, width)
 
     def foothold(self, state: ModelState, swing: str, stance: str, width: float, remaining: float):
         """The swing sole's target (its frame origin, world) and the new support's middle (x, y), for a
@@ -187,7 +197,7 @@ class StepPlanner:
         g = self.gains
         _, where, capture = self.cops(state)
         stance_position = state.frame_placement(self.sole_frames[stance]).translation
-        stance_centre = stance_position + self._centre(state, stance)
+        stance_centre = self.sole_centre(state, stance)
         if g.planner == "capture_point":
             centre = np.array(capture, float)
         elif g.planner == "momentum":
@@ -204,12 +214,11 @@ class StepPlanner:
 
     def predicted_capture(self, state: ModelState, stance: str, capture: np.ndarray, remaining: float) -> np.ndarray:
         """The capture point at touchdown, ``remaining`` seconds from now, with the CoP held on the stance sole
-        at the point nearest the capture point (the linear inverted pendulum: ξ(T) = p + (ξ₀ − p) e^{ωT}),
-        moved ``capture_margin`` further along the way it goes."""
-        polygon = self.polygon(state, [stance])
-        lo, hi = polygon.min(axis=0), polygon.max(axis=0)
-        cop = np.clip(capture, lo, hi)
-        omega = np.sqrt(9.81 / state.com[2])
+        (shrunk by ``cop_margin``, as the stepping controller asks for it) at the point nearest the capture
+        point (the linear inverted pendulum: ξ(T) = p + (ξ₀ − p) e^{ωT}), moved ``capture_margin`` further
+        along the way it goes."""
+        cop = nearest_in_polygon(capture, self.polygon(state, [stance], self.cop_margin))
+        omega = np.sqrt(GRAVITY / state.com[2])
         predicted = cop + (capture - cop) * np.exp(omega * max(remaining, 0.0))
         direction = predicted - cop
         norm = np.linalg.norm(direction)
@@ -218,3 +227,7 @@ class StepPlanner:
     def _centre(self, state: ModelState, side: str) -> np.ndarray:
         """The sole centre's offset from the sole frame origin, world axes."""
         return state.frame_placement(self.sole_frames[side]).rotation @ self.centre_offset[side]
+
+    def sole_centre(self, state: ModelState, side: str) -> np.ndarray:
+        """The centre of a sole's rectangle (world)."""
+        return state.frame_placement(self.sole_frames[side]).translation + self._centre(state, side)

@@ -1,10 +1,11 @@
 """Stepping push recovery (thesis Ch. 7): when and where to step, the Bezier CoM and Gaussian swing
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
-Status: on Talos legs it steps and stands at 125–225 N forward (standing alone falls at 109 N); on
-the bent-knee HURON at 150 N forward and 100 N backward (standing alone: 138 N and 77 N); it falls
-at larger pushes and after a second push during the swing; sideways it does not step (no step
-captures there) and survives what the standing controller does. The README's table has the
+Status: on Talos legs it steps and stands at 125, 150 and 200 N forward (standing alone falls at
+109 N; it falls at 175 N); on the bent-knee HURON at 125–150 N forward and 100–125 N backward
+(standing alone: 138 N and 77 N); it falls at larger pushes and after a second push during the
+swing; sideways it does not step (no step captures there) and survives what the standing
+controller does. The README's table has the
 sweep and the capturability bound beside it.
 
 The controller is a sequence of phases with explicit transitions:
@@ -63,6 +64,7 @@ from .swing_ik import SwingLegIK
 
 SINGLE_SUPPORT_COM = ("capture", "hold", "bezier")
 SWING_MODES = ("frame", "ik")
+LATE_DEPTH = 0.03  # m: how much further down a late swing reference goes
 PHASES = {"standing": 0, "swing": 1, "landing": 2}
 
 
@@ -76,20 +78,24 @@ class SteppingGains:
     counts as touchdown). ``swing_height`` [m]: the bump; 0.05 m where the thesis has 0.10 m,
     because on HURON's 100 N m hips the 0.10 m bump in 0.3 s saturated the stance hip pitch
     and tipped the trunk (bent-knee HURON, 150 N forward: falls with 0.10 m, stands with 0.05 m).
-    ``swing_width``: the Gaussian's σ as a fraction of T (the thesis gives none; T/4 keeps the
-    swing foot's peak vertical acceleration near 12 m/s² at T = 0.4 s, where T/6 asked for 40).
+    ``swing_width``: the Gaussian's σ as a fraction of T (the thesis gives none; at the defaults,
+    T = 0.3 s and a 0.05 m bump, σ = T/4 asks for a peak vertical acceleration of 10 m/s² where
+    T/6 asks for 20, and meets the ground descending at 0.21 m/s).
     ``touchdown_depth`` [m]: the swing reference ends this far below the foothold, so that the
     sole meets the ground while still descending (ending on it, the foot hovered a few mm above
     the ground on its tracking error and touchdown came late or never).
     ``touchdown_force`` [N], ``touchdown_height`` [m] (the sole must be this near the ground as
-    well), ``settle_speed`` [m/s], ``descend_speed`` [m/s] (late touchdown).
+    well); late, the reference descends at ``descend_speed`` [m/s] for at most 3 cm more, and
+    ``late_touchdown`` [s] after the swing's end any measured contact counts. Double support lasts
+    at least ``touchdown_ramp`` + ``settle_min`` [s], until the CoM is slower than ``settle_speed``
+    [m/s] (or ``settle_time`` has passed).
     QP (Eq. 65–71): ``com_kp`` [1/s²] (k_L; d_L critically damped), ``angular_damping`` [1/s]
     (d_H; 0 is Eq. 69's Ḣ_des = 0), ``posture_kp`` (K_p of Eq. 71, K_d critically damped),
     ``swing_kp`` (the swing sole's frame task), ``trunk_kp`` (the trunk's orientation), weights
     ``w_linear`` (L̇_x, L̇_y), ``w_height`` (L̇_z), ``w_angular``, ``w_posture``, ``w_swing``,
     ``w_trunk``, ``w_force``; ``sole_margin`` [m], how far the CoP keeps from the soles' edges.
-    ``solver``: ``"weighted"`` (Eq. 65's one weighted QP) or ``"hqp"`` (the momenta and the trunk
-    a level above the swing, the posture and the regularisation).
+    ``solver``: ``"weighted"`` (Eq. 65's one weighted QP) or ``"hqp"`` (the linear momentum and
+    the trunk a level above the angular momentum, the swing, the posture and the regularisation).
     ``single_support_com``, the CoM reference from lift-off to the standing controller's return:
     ``"capture"`` (default) drives the capture point: L̇_xy = m ω² (c − p) with p the stance
     sole's point nearest the capture point in single support (the CoP that slows it most; the
@@ -99,11 +105,13 @@ class SteppingGains:
     path: that PD asked for CoPs outside the single stance sole, and the QP then met the other
     tasks with large angular momentum rates that tipped the trunk. ``"bezier"`` is the thesis's
     path (Talos legs fell with it at 150 N forward); ``"hold"`` keeps the reference at the CoM's
-    lift-off position.
+    lift-off position in single support. After touchdown both follow a Bezier path to the new
+    support's middle over ``step_duration``.
     ``step_check``: when Eq. 63–64's CoP asks for a step, take it only if the capture point is
-    outside the support already or the step captures it (:meth:`.StepPlanner.worth_stepping`; a
-    departure: the thesis steps whenever that CoP leaves the support, and sideways that step made
-    bent-knee HURON fall at 125 N where standing survives 150 N). ``replan``: re-plan the foothold from the current state during the first ``replan_until`` of
+    outside the support already or the step captures the linear inverted pendulum
+    (:meth:`.StepPlanner.worth_stepping`; a departure: the thesis steps whenever that CoP leaves
+    the support, and sideways that step made bent-knee HURON fall at 125 N where standing survives
+    150 N). ``replan``: re-plan the foothold from the current state during the first ``replan_until`` of
     the swing (a fraction of T), while the push may still be acting; the swing reference bends to
     the new foothold without a jump (:meth:`wbc.trajectories.GaussianSwing.retarget`).
     ``swing``: ``"frame"`` tracks the swing sole with a frame task in the QP (what TSID users do;
@@ -124,6 +132,8 @@ class SteppingGains:
     touchdown_depth: float = 0.02
     descend_speed: float = 0.2
     settle_time: float = 1.5
+    settle_min: float = 0.2
+    late_touchdown: float = 0.2
     settle_speed: float = 0.02
     com_kp: float = 30.0
     angular_damping: float = 2.0
@@ -272,7 +282,9 @@ class Standing(Phase):
         nxt: Phase = self
         if step:
             plan = ctrl.planner.plan(state, {side: foot.normal_force for side, foot in m.feet.items()})
-            if ctrl.gains.step_check and not ctrl.planner.worth_stepping(state, plan, ctrl.gains.sole_margin):
+            if not m.feet[plan.stance].contact:
+                plan = None  # the stance foot is off the ground: no step can start from it
+            elif ctrl.gains.step_check and not ctrl.planner.worth_stepping(state, plan, ctrl.gains.sole_margin):
                 plan = None  # standing on both feet does better than this step would
             if plan is not None:
                 nxt = Swing(ctrl, plan, t, m)
@@ -292,21 +304,19 @@ class Swing(Phase):
         state = s.state
         state.update(ctrl.state.q, ctrl.state.v)
         com = state.com
-        stance_centre = ctrl.planner.polygon(state, [plan.stance]).mean(axis=0)
+        stance_centre = ctrl.planner.sole_centre(state, plan.stance)[:2]  # the Bezier's pivot
         self.path = BezierCom(com[:2], stance_centre, plan.midpoint, com[2], g.lift_ramp + g.step_duration, t0=t)
         self.swing = GaussianSwing(plan.start, self._target(plan.foothold, g), g.step_duration, g.swing_height,
                                    width=g.swing_width * g.step_duration, t0=t + g.lift_ramp)
-        self.rotation = state.frame_placement(ctrl.planner.sole_frames[plan.swing]).rotation.copy()
+        # the swing sole lands flat, heading kept (it may be rocking on an edge when the step is decided)
+        self.rotation = _yaw_only(state.frame_placement(ctrl.planner.sole_frames[plan.swing]).rotation)
         self.hold = com.copy()
-        side = 1.0 if plan.swing == "left" else -1.0
-        self.width = max(g.planner.min_width, side * (plan.start[1] - plan.stance_position[1]))
         s.posture.set_reference(ctrl.state.q[7:])
         base = state.frame_placement(ctrl.robot.frame_id(ctrl.robot.model.names[1]))
         s.trunk.set_reference(pin.SE3(_yaw_only(base.rotation), np.zeros(3)))
         self.reference = np.full(3, np.nan)  # the swing sole's reference position, once tracked
         if g.swing == "ik":
             ctrl.swing_ik.start(state.q, plan.swing, plan.stance)
-            self.trunk = _yaw_only(base.rotation)
         s.lift(plan.swing, m.feet[plan.swing].normal_force)
         ctrl.steps.append({"t": t, "swing": plan.swing, "planned": plan.foothold.copy(), "start": plan.start.copy()})
 
@@ -322,10 +332,8 @@ class Swing(Phase):
         if g.single_support_com == "capture":
             stance = ctrl.planner.polygon(s.state, [plan.stance], g.sole_margin)  # the lift-off ramp too
             s.follow_capture_point(stance, None, 0.0, self.hold[2])
-        else:
-            c, dc, ddc = self.path.sample(t)
-            if g.single_support_com == "hold":  # decelerate: the CoP goes to the edge of the stance sole
-                c, dc, ddc = self.hold, np.zeros(3), np.zeros(3)
+        else:  # "hold" decelerates the CoM with the CoP at the edge of the stance sole
+            c, dc, ddc = self.path.sample(t) if g.single_support_com == "bezier" else (self.hold, 0.0, 0.0)
             s.linear.set_reference(c, dc, ddc)
             s.height.set_reference(c, dc, ddc)
         elapsed = t - self.t0 - g.lift_ramp
@@ -336,25 +344,29 @@ class Swing(Phase):
                 s.track_swing(plan.swing, self.rotation)
         if g.replan and 0.0 <= elapsed < g.replan_until * g.step_duration:  # the push may still be acting
             remaining = g.step_duration - elapsed
-            foothold, midpoint = ctrl.planner.foothold(s.state, plan.swing, plan.stance, self.width, remaining)
+            foothold, midpoint = ctrl.planner.foothold(s.state, plan.swing, plan.stance, plan.width, remaining)
             self.swing = self.swing.retarget(self._target(foothold, g), t)
+            self.path = replace(self.path, end=midpoint)
             self.plan = plan = replace(plan, foothold=foothold, midpoint=midpoint)
             ctrl.steps[-1]["planned"] = foothold.copy()
         if s.swing_task is not None:
             p, dp, ddp = self.swing.sample(t)
-            if elapsed > g.step_duration:  # late: keep descending until the foot lands
+            if elapsed > g.step_duration:  # late: keep descending until the foot lands, at most 3 cm more
+                late = min(elapsed - g.step_duration, LATE_DEPTH / g.descend_speed)
                 p = p.copy()
-                p[2] -= g.descend_speed * (elapsed - g.step_duration)
-                dp = np.array([0.0, 0.0, -g.descend_speed])
+                p[2] -= g.descend_speed * late
+                dp = np.array([0.0, 0.0, -g.descend_speed if late < LATE_DEPTH / g.descend_speed else 0.0])
             self.reference = p
             if g.swing == "ik":
-                s.swing_task.set_reference(*ctrl.swing_ik.reference(pin.SE3(self.rotation, p), s.state.com, self.trunk))
+                s.swing_task.set_reference(*ctrl.swing_ik.reference(pin.SE3(self.rotation, p), q))
             else:
                 s.swing_task.set_reference(pin.SE3(self.rotation, p), np.r_[dp, np.zeros(3)], np.r_[ddp, np.zeros(3)])
         solution = s.solve(t)
         height = s.state.frame_placement(ctrl.planner.sole_frames[plan.swing]).translation[2] - plan.foothold[2]
         landed = (elapsed >= g.touchdown_window * g.step_duration and height < g.touchdown_height
                   and m.feet[plan.swing].normal_force > g.touchdown_force)
+        # very late, the foot is down wherever it touches (a toe under the force threshold, say)
+        landed = landed or (elapsed > g.step_duration + g.late_touchdown and m.feet[plan.swing].contact)
         nxt: Phase = Landing(ctrl, self, t) if landed else self
         return solution.tau, ctrl.record(solution, s.state, {}, np.nan, self), nxt
 
@@ -371,10 +383,10 @@ class Landing(Phase):
         state = s.state
         actual = state.frame_placement(ctrl.planner.sole_frames[swing.plan.swing]).translation.copy()
         ctrl.steps[-1].update({"touchdown_t": t, "landed": actual})
-        self.centre = ctrl.planner.polygon(state, list(ctrl.robot.feet)).mean(axis=0)
+        self.centre = ctrl.planner.support_middle(state)
         c = state.com
         self.height = swing.hold[2]
-        self.path = BezierCom(c[:2], c[:2], self.centre, c[2], 0.3, t0=t)
+        self.path = BezierCom(c[:2], c[:2], self.centre, c[2], ctrl.gains.step_duration, t0=t)
         s.posture.set_reference(state.q[7:])
 
     def run(self, ctrl, t, q, v, m):
@@ -390,7 +402,8 @@ class Landing(Phase):
         solution = s.solve(t)
         state = s.state
         elapsed = t - self.t0
-        settled = elapsed > g.touchdown_ramp + 0.2 and np.linalg.norm(state.com_velocity[:2]) < g.settle_speed
+        settled = (elapsed > g.touchdown_ramp + g.settle_min
+                   and np.linalg.norm(state.com_velocity[:2]) < g.settle_speed)
         nxt: Phase = self
         # the step was not enough if the capture point is outside the new support (shrunk by the sole
         # margin): the linear inverted pendulum cannot be stopped there without another step
@@ -401,6 +414,7 @@ class Landing(Phase):
                                      swing=self.plan.stance)
             if not ctrl.planner.step_helps(state, plan, g.sole_margin):
                 plan = None
+        info = ctrl.record(solution, state, {"capture_margin": margin}, np.nan, self)
         if plan is not None:
             nxt = Swing(ctrl, plan, t, m)
         elif settled or elapsed > g.settle_time:
@@ -409,7 +423,7 @@ class Landing(Phase):
             # should its first QP fail, the standing controller holds this step's torques
             nxt.controller.qp.hold_from(solution)
             ctrl.stepping = SteppingStack(ctrl.robot, g, ctrl.mu)  # a fresh stack with both soles for the next step
-        return solution.tau, ctrl.record(solution, state, {}, margin, self), nxt
+        return solution.tau, info, nxt
 
 
 def _yaw_only(rotation: np.ndarray) -> np.ndarray:
@@ -430,15 +444,16 @@ class SteppingRecovery(Controller):
     """
 
     log_names = STANDING_LOG + ("phase", "when_margin", "when_cop_x", "when_cop_y", "where_cop_x", "where_cop_y",
-                                "capture_x", "capture_y", "cop_target_x", "cop_target_y", "swing_ref_x", "swing_ref_y",
-                                "swing_ref_z")
+                                "capture_x", "capture_y", "capture_margin", "cop_target_x", "cop_target_y",
+                                "swing_ref_x", "swing_ref_y", "swing_ref_z")
 
     def __init__(self, robot: Robot, gains: SteppingGains | None = None, approach: int = 2, mu: float = 0.9,
                  dt: float = 1e-3) -> None:
         if not robot.floating_base or len(robot.feet) != 2:
             raise ParameterError(f"{robot.name}: stepping needs a floating-base biped with two feet")
         self.robot, self.gains, self.approach, self.mu, self.dt = robot, gains or SteppingGains(), approach, mu, dt
-        self.planner = StepPlanner(robot, self.gains.planner, self.gains.lift_ramp + self.gains.step_duration)
+        self.planner = StepPlanner(robot, self.gains.planner, self.gains.lift_ramp + self.gains.step_duration,
+                                   self.gains.sole_margin)
         self.stepping = SteppingStack(robot, self.gains, mu)
         self._steps: list[dict] = []
         self._curves: dict[str, tuple] = {}
@@ -474,7 +489,8 @@ class SteppingRecovery(Controller):
         current = phase if phase is not None else self.phase
         out.update({"phase": float(PHASES.get(getattr(current, "name", "standing"), 0)), "when_margin": margin,
                     "when_cop_x": when[0], "when_cop_y": when[1], "where_cop_x": where[0], "where_cop_y": where[1],
-                    "capture_x": capture[0], "capture_y": capture[1]})
+                    "capture_x": capture[0], "capture_y": capture[1],
+                    "capture_margin": values.get("capture_margin", np.nan)})
         reference = np.full(3, np.nan)
         target = self.stepping.cop_target if isinstance(current, (Swing, Landing)) else np.full(2, np.nan)
         out.update({"cop_target_x": target[0], "cop_target_y": target[1]})
