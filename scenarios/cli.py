@@ -96,7 +96,7 @@ def _run(args) -> int:
         from wbc.viewer import MeshcatViewer
 
         viewer = MeshcatViewer(robots.load(scenario.robot), fps=args.fps, record=bool(args.record),
-                               zmq_url=args.viewer_url)
+                               zmq_url=args.viewer_url, address=args.viewer_address)
         print(f"meshcat viewer: {viewer.url}" + (f" ({viewer.note})" if viewer.note else ""), flush=True)
     try:
         result = run(scenario, viewer=viewer)
@@ -155,6 +155,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="run the controller every SECONDS (a multiple of the 1 ms simulation step; default 0.001)")
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
     run.add_argument("--viewer", action="store_true", help="show the run live in Meshcat (prints the URL)")
+    run.add_argument("--viewer-address", default="127.0.0.1", metavar="ADDRESS",
+                     help="the interface the viewer's web page is served on (default: this machine only; "
+                          "0.0.0.0 shares it with the network)")
     run.add_argument("--viewer-url", metavar="tcp://HOST:PORT", default=None,
                      help="show the run on a running meshcat-server (its zmq_url) and leave it running")
     run.add_argument("--record", metavar="FILE.html", help="write a self-contained HTML animation of the run")

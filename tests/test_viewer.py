@@ -51,7 +51,7 @@ def test_recording_is_self_contained_and_the_server_is_gone(recording):
     html = open(path).read()
     assert "MeshCat.Viewer" in html and "http://" not in html.split("<script>")[0]
     assert viewer.frames == pytest.approx(0.4 * 30, abs=1)
-    assert viewer.vis.window.server_proc.poll() is not None  # no server left behind
+    assert viewer.server_proc.poll() is not None  # no server left behind
     assert viewer._sender.poll() is not None  # nor the sender process
 
 
@@ -136,6 +136,36 @@ def test_the_support_polygon_and_a_controllers_markers_follow_the_frames():
         viewer.close()
 
 
+def _listening(port: int) -> set[str]:
+    """The local addresses with a TCP socket listening on ``port`` (Linux's /proc/net/tcp{,6})."""
+    addresses = set()
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        with open(table) as f:
+            for line in f.readlines()[1:]:
+                local, state = line.split()[1], line.split()[3]
+                host, hex_port = local.split(":")
+                if state == "0A" and int(hex_port, 16) == port:  # 0A: LISTEN
+                    addresses.add("127.0.0.1" if host == "0100007F" else "::1" if host.endswith("1000000") and width == 32
+                                  else host)
+    return addresses
+
+
+def test_the_web_page_listens_on_this_machine_only_unless_shared():
+    viewer = MeshcatViewer(robots.load("huron"))
+    try:
+        port = int(viewer.url.split(":")[-1].split("/")[0])
+        assert _listening(port) == {"127.0.0.1"}, _listening(port)
+        assert viewer.note == "" or "taken" in viewer.note
+    finally:
+        viewer.close()
+    shared = MeshcatViewer(robots.load("huron"), address="0.0.0.0")
+    try:
+        port = int(shared.url.split(":")[-1].split("/")[0])
+        assert _listening(port) == {"00000000"} and "0.0.0.0" in shared.note  # every interface, and said so
+    finally:
+        shared.close()
+
+
 def test_saving_without_recording_is_an_error():
     viewer = MeshcatViewer(robots.load("huron"), record=False)
     try:
@@ -199,7 +229,7 @@ def test_attach_to_a_running_server_and_leave_it_running():
         assert guest.url == owner.url and guest.note == ""
         run(Scenario("attached", duration=0.05), viewer=guest)
         guest.close()
-        assert owner.vis.window.server_proc.poll() is None  # the guest did not stop the server
+        assert owner.server_proc.poll() is None  # the guest did not stop the server
         other = MeshcatViewer(robots.load("huron"))  # a second server: meshcat takes the next free port
         try:
             assert other.url != owner.url
@@ -209,7 +239,7 @@ def test_attach_to_a_running_server_and_leave_it_running():
             other.close()
     finally:
         owner.close()
-    assert owner.vis.window.server_proc.poll() is not None
+    assert owner.server_proc.poll() is not None
 
 
 @pytest.mark.parametrize("url, message", [("tcp://127.0.0.1:6999", "no meshcat server answers"),

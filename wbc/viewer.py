@@ -28,8 +28,10 @@ import atexit
 import contextlib
 import io
 import json
+import select
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 
@@ -46,6 +48,7 @@ COLORS = {"com": 0xE6550D, "com_ref": 0x31A354, "cop": 0x3182BD, "force": 0x756B
           "polygon": 0x222222}
 FORCE_SCALE = 0.002  # m per N
 SENDER_START_TIMEOUT = 30.0  # s
+SERVER_START_TIMEOUT = 30.0  # s
 STATUS_PERIOD = 0.5  # wall seconds between refreshes of the status panel
 PUSH_SCALE = 0.004
 CAMERA_POSITION = (1.2, -2.2, 0.9)
@@ -123,6 +126,33 @@ def _end_process(process: subprocess.Popen) -> None:
         process.kill()
 
 
+def _start_server(address: str, timeout: float = SERVER_START_TIMEOUT) -> tuple[subprocess.Popen, str, str]:
+    """Start :mod:`wbc.meshcat_server` with its web page bound to ``address``; returns the process and
+    the zmq and web URLs it prints."""
+    # unbuffered (bufsize=0): a line read must not leave the next one in a buffer select() cannot see;
+    # stderr to a file, which a long-running server cannot fill as it could a pipe
+    errors = tempfile.TemporaryFile()
+    proc = subprocess.Popen([sys.executable, "-u", "-m", "wbc.meshcat_server", address], stdout=subprocess.PIPE,
+                            stderr=errors, start_new_session=True, bufsize=0)
+    atexit.register(_end_process, proc)
+    urls: dict[str, str] = {}
+    deadline = time.monotonic() + timeout
+    while len(urls) < 2:
+        ready, _, _ = select.select([proc.stdout], [], [], max(0.0, deadline - time.monotonic()))
+        line = proc.stdout.readline().decode().strip() if ready else ""
+        if not ready or (not line and proc.poll() is not None):
+            _end_process(proc)
+            proc.wait(timeout=5)
+            errors.seek(0)
+            error = errors.read().decode(errors="replace").strip().splitlines()[-1:]
+            raise ViewerError(f"the meshcat server on {address} did not start within {timeout:.0f} s"
+                              + (f": {error[0]}" if error else ""))
+        for key in ("zmq_url", "web_url"):
+            if line.startswith(key + "="):
+                urls[key] = line.split("=", 1)[1]
+    return proc, urls["zmq_url"], urls["web_url"]
+
+
 def _check_server(zmq_url: str, timeout: float = 2.0) -> None:
     """Raise :class:`ViewerError` unless a meshcat server answers at ``zmq_url``.
 
@@ -157,8 +187,11 @@ class MeshcatViewer:
         zmq_url: an existing meshcat server (``tcp://127.0.0.1:6000``, as
             ``meshcat-server`` prints it): attach to it, clear its scene and
             leave it running at :meth:`close`, so a browser tab survives from
-            run to run. None starts a server for this viewer.
+            run to run. None starts a server for this viewer (:mod:`wbc.meshcat_server`),
+            its web page bound to ``address``.
         max_forces: contact-force arrows drawn at most.
+        address: the interface the web page is served on: 127.0.0.1 (this machine
+            only) unless another is asked for (e.g. ``0.0.0.0`` shares it with the network).
 
     Attributes:
         url: the page to open in a browser.
@@ -166,7 +199,7 @@ class MeshcatViewer:
     """
 
     def __init__(self, robot: Robot, fps: float = 30.0, record: bool = False, zmq_url: str | None = None,
-                 max_forces: int = 8, clock: str | None = None) -> None:
+                 max_forces: int = 8, clock: str | None = None, address: str = "127.0.0.1") -> None:
         import meshcat
         import meshcat.geometry as g
         from meshcat.animation import Animation
@@ -181,21 +214,28 @@ class MeshcatViewer:
             raise ViewerError(f"clock must be 'sim' or 'wall', got {self.clock!r}")
         if self.clock == "wall" and record:
             raise ViewerError("a recording needs clock='sim' (its frames are played back at simulated time)")
-        if zmq_url is not None:
+        self.server_proc: subprocess.Popen | None = None
+        self.note = ""
+        if zmq_url is None:  # our own server, its web page bound to ``address``
+            self.server_proc, zmq_url, web_url = _start_server(address)
+        else:
             _check_server(zmq_url)
         try:
             with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL; the caller decides
                 self.vis = meshcat.Visualizer(zmq_url=zmq_url)
-        except Exception as exc:  # the server process could not start
-            raise ViewerError(f"cannot start a meshcat server ({exc})") from exc
-        self.url = self.vis.url()
-        self.note = ""
-        if zmq_url is None:
-            port = int(self.url.split(":")[-1].split("/")[0])
+        except Exception as exc:
+            self.close_server()
+            raise ViewerError(f"cannot connect to the meshcat server at {zmq_url} ({exc})") from exc
+        if self.server_proc is not None:
+            self.url = web_url
+            port = int(web_url.split(":")[-1].split("/")[0])
             if port != DEFAULT_WEB_PORT:
                 self.note = (f"port {DEFAULT_WEB_PORT} is taken (another meshcat server?), "
                              f"this one serves on port {port}")
+            if address not in ("127.0.0.1", "localhost"):
+                self.note = (self.note + "; " if self.note else "") + f"the page is served on {address}, not only here"
         else:
+            self.url = self.vis.url()
             self.vis.delete()  # the previous run's robot and markers
         visual = robot.visual_model
         if visual is None:
@@ -453,12 +493,16 @@ class MeshcatViewer:
     def close(self) -> None:
         """Stop sending and end the meshcat server this viewer started (if any)."""
         self._stop_sender()
-        proc = getattr(self.vis.window, "server_proc", None)
+        self.close_server()
+
+    def close_server(self) -> None:
+        """End the meshcat server this viewer started (if any)."""
+        proc = self.server_proc
         if proc is not None and proc.poll() is None:
             proc.terminate()
             try:
                 proc.wait(timeout=5)
-            except Exception:
+            except subprocess.TimeoutExpired:
                 proc.kill()
 
     def __enter__(self) -> "MeshcatViewer":
