@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import tempfile
 
 from wbc.errors import ParameterError, WbcError
 
@@ -51,8 +54,6 @@ def _list(args) -> int:
 
 
 def _maxpush(args) -> int:
-    import os
-
     from .maxpush import largest_push
     from .outputs import run_folder
     from .thesis import get
@@ -84,12 +85,21 @@ def _run(args) -> int:
     from .scenario import run
     from .thesis import get
 
-    noise = tuple(float(x) for x in args.ft_noise.split(",")) if args.ft_noise else None
-    if noise is not None and len(noise) != 2:
-        raise ParameterError(f"--ft-noise takes FORCE,TORQUE standard deviations, got {args.ft_noise!r}")
+    noise = None
+    if args.ft_noise is not None:
+        try:
+            noise = tuple(float(x) for x in args.ft_noise.split(","))
+        except ValueError:
+            noise = ()
+        if len(noise) != 2 or not all(math.isfinite(x) and x >= 0 for x in noise):
+            raise ParameterError(f"--ft-noise takes FORCE,TORQUE standard deviations (finite, >= 0), "
+                                 f"got {args.ft_noise!r}")
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
                                                controller=args.controller, ft_noise=noise,
                                                control_period=args.control_period)
+    _writable_folder(args.out, "--out")  # the outputs' places, checked before the run
+    if args.record:
+        _writable_folder(os.path.dirname(os.path.abspath(args.record)), "--record")
     viewer = None
     if args.viewer or args.record or args.viewer_url:
         import robots
@@ -98,26 +108,40 @@ def _run(args) -> int:
         viewer = MeshcatViewer(robots.load(scenario.robot), fps=args.fps, record=bool(args.record),
                                zmq_url=args.viewer_url, address=args.viewer_address)
         print(f"meshcat viewer: {viewer.url}" + (f" ({viewer.note})" if viewer.note else ""), flush=True)
+    failed = []  # outputs that could not be written: each is tried, and said
     try:
         result = run(scenario, viewer=viewer)
         if viewer is not None:
             fps = viewer.displayed_fps()
             result.metrics["viewer_fps"] = fps
             print(f"  viewer: {viewer.frames} frames, {fps:.1f} frames per wall second" if fps else "  viewer: no frame")
-            if args.record:
+        try:
+            out_dir = save_run(result, args.out)
+        except OSError as exc:
+            out_dir = None
+            failed.append(f"metrics, log and plots in {args.out}: {exc}")
+        if args.record:
+            try:
                 print(f"  recording: {viewer.save_html(args.record)}")
+            except OSError as exc:
+                failed.append(f"recording {args.record}: {exc}")
     finally:
         if viewer is not None:
             viewer.close()
-    out_dir = save_run(result, args.out)
     m = result.metrics
     status = f"FELL ({m['fall_reason']})" if m["fell"] else "recovered"
     print(f"{scenario.name} on {m['robot']}, {scenario.label()}: {status}")
-    recovery = f"{m['recovery_time_s']:.2f}" if m["recovery_time_s"] is not None else "n/a"
-    print(f"  CoP peak {m['cop_peak_m']:.3f} m, CoM peak {m['com_peak_m']:.3f} m, recovery {recovery} s, steady-state CoM error "
-          f"{m['steady_state_com_error_m'] * 1e3:.2f} mm, real-time factor {m['real_time_factor']:.2f}")
+    if m["fell"]:
+        print(f"  fell at {m['fell_at_s']:.2f} s (no peaks or recovery: a fallen robot's readings are no result), "
+              f"real-time factor {_number(m['real_time_factor'], '.2f')}")
+    else:
+        print(f"  x: CoP peak {m['cop_peak_m']:.3f} m and CoM peak {m['com_peak_m']:.3f} m from the ankle, recovery "
+              f"{_number(m['recovery_time_s'], '.2f')} s, steady-state CoM error {m['steady_state_com_error_m'] * 1e3:.2f} mm")
+        print(f"  y: CoP peak {m['cop_peak_y_m']:.3f} m and CoM peak {m['com_peak_y_m']:.3f} m from the start, recovery "
+              f"{_number(m['recovery_time_y_s'], '.2f')} s, steady-state CoM error {m['steady_state_com_error_y_m'] * 1e3:.2f} mm;"
+              f" real-time factor {_number(m['real_time_factor'], '.2f')}")
     if m.get("steps_taken"):
-        rx, ry = (f"{m[k]:.2f}" if m[k] is not None else "n/a" for k in ("recovery_time_x_s", "recovery_time_y_s"))
+        rx, ry = (_number(m[k], ".2f") for k in ("settled_x_s", "settled_y_s"))
         steps = "; ".join(f"{s['swing']} {s['length_x_m']:+.2f}, {s['length_y_m']:+.2f} m in {s['duration_s']:.2f} s, "
                           f"landed {s['touchdown_error_x_m']:+.2f}, {s['touchdown_error_y_m']:+.2f} m off the plan"
                           for s in m["steps"])
@@ -125,8 +149,27 @@ def _run(args) -> int:
         print(f"  settled over the new support after x {rx} s, y {ry} s; largest foot slip {m['foot_slip_m'] * 1e3:.0f} mm")
     times = ", ".join(f"{k.replace('_', ' ')} {v:.0f}" for k, v in m["step_time_us"].items())
     print(f"  per control step (median, us): {times}")
-    print(f"  metrics, log and plots in {out_dir}/")
+    if out_dir is not None:
+        print(f"  metrics, log and plots in {out_dir}/")
+    for failure in failed:
+        print(f"wbc: error: could not write the {failure}", file=sys.stderr)
+    if failed:
+        return 2
     return 1 if m["fell"] else 0
+
+
+def _number(value, spec: str) -> str:
+    return "n/a" if value is None else format(value, spec)
+
+
+def _writable_folder(path: str, option: str) -> None:
+    """Create ``path`` if missing; a :class:`ParameterError` naming ``option`` if it cannot hold files."""
+    try:
+        os.makedirs(path, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise ParameterError(f"{option}: cannot write into {path!r} ({exc.strerror or exc})") from None
 
 
 def build_parser() -> argparse.ArgumentParser:

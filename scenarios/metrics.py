@@ -1,4 +1,5 @@
-"""Metrics of a push-recovery run. Definitions (all x components, world frame):
+"""Metrics of a push-recovery run. Definitions (world frame; each along x, the thesis's, and
+along y, with the suffix ``_y``):
 
 * ``cop_peak_m`` / ``com_peak_m``: largest |CoP_x − ankle_x| / |CoM_x − ankle_x|,
   ankle_x being the mean ankle-axis x at start (the thesis measures both from
@@ -9,6 +10,13 @@
   until the end of the run; ``None`` if that never happens.
 * ``steady_state_cop_error_m`` / ``steady_state_com_error_m``: mean
   |x − baseline| over the last 0.5 s.
+* along y: ``cop_peak_y_m``, ``com_peak_y_m`` (from the baseline, not the ankle),
+  ``recovery_time_y_s`` and the steady-state errors, by the same rules; and
+  ``cop_excursion_m`` / ``com_excursion_m``: the largest horizontal distance from
+  the baseline (x and y together).
+* A fallen run (``fell``, with ``fall_reason`` and ``fell_at_s``) has ``None`` for
+  all of these: what a fallen robot's sensors read is no result (μ = 0.1 read a
+  CoP peak of 4.87 m). A run with no sample at all has ``None`` everywhere.
 * ``peak_torque_nm``: max |τ| per joint.
 * ``chattering_index``: rms of the torques' second difference over rms of the
   torques (all joints, whole run): about 0 for smooth torques, about 1 or more
@@ -89,6 +97,34 @@ EDGE_BAND = 0.002
 SETTLE = 0.1  # s: the first samples, before the contacts have settled, are left out
 
 
+RESULT_KEYS = ("cop_peak_m", "com_peak_m", "recovery_time_s", "steady_state_cop_error_m", "steady_state_com_error_m",
+               "cop_peak_y_m", "com_peak_y_m", "recovery_time_y_s", "steady_state_cop_error_y_m",
+               "steady_state_com_error_y_m", "cop_excursion_m", "com_excursion_m")
+
+
+def _per_axis(log: dict, t: np.ndarray, first: float, onset: float, tail: np.ndarray) -> dict:
+    """The peaks, recovery and steady-state errors along x (the thesis's, from the ankle) and y
+    (from the baseline), and the horizontal excursions from the baseline."""
+    out = {}
+    ankle = float(log["ankle_x"])
+    base = {}
+    for k, axis in enumerate("xy"):
+        com, cop = log["com"][:, k], log["cop"][:, k]
+        com0, cop0 = _baseline(t, com, first), _baseline(t, cop, first)
+        base[axis] = (com0, cop0)
+        origin_com, origin_cop = (ankle, ankle) if axis == "x" else (com0, cop0)
+        suffix = "_m" if axis == "x" else "_y_m"
+        out["cop_peak" + suffix] = float(np.max(np.abs(cop - origin_cop)))
+        out["com_peak" + suffix] = float(np.max(np.abs(com - origin_com)))
+        out["recovery_time_s" if axis == "x" else "recovery_time_y_s"] = recovery_time(t, com, cop, com0, cop0, onset)
+        out["steady_state_cop_error" + suffix] = float(np.mean(np.abs(cop[tail] - cop0)))
+        out["steady_state_com_error" + suffix] = float(np.mean(np.abs(com[tail] - com0)))
+    for name, index in (("cop", 1), ("com", 0)):
+        xy = log[name][:, :2] - [base["x"][index], base["y"][index]]
+        out[f"{name}_excursion_m"] = float(np.max(np.linalg.norm(xy, axis=1)))
+    return out
+
+
 def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | None, wall: float,
                     steps: list[dict] | None = None) -> dict:
     """The metrics of the module docstring, and those of :mod:`.step_metrics` (per axis, feet that move)
@@ -99,21 +135,21 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         keep[:] = True
     log = {k: (v[keep] if isinstance(v, np.ndarray) and v.ndim and v.shape[0] == keep.size else v) for k, v in log.items()}
     t = log["t"]
-    com_x, cop_x = log["com"][:, 0], log["cop"][:, 0]
-    ankle = float(log["ankle_x"])
+    if not t.size:  # nothing was measured (the controller failed at its first step)
+        return {"fell": bool(fell), "fall_reason": reason, "fell_at_s": 0.0 if fell else None,
+                **{key: None for key in RESULT_KEYS}, "sim_seconds": 0.0, "wall_seconds": float(wall),
+                "real_time_factor": None, "steps_taken": len(steps or []), "steps": []}
     first = min((p.start for p in pushes), default=0.5)
     onset = max((p.start for p in pushes), default=0.0)
-    com0, cop0 = _baseline(t, com_x, first), _baseline(t, cop_x, first)
     tail = t >= t[-1] - 0.5
     finite = np.isfinite(log["cop_contacts"][:, 0])
-    out = {
-        "fell": bool(fell),
-        "fall_reason": reason,
-        "cop_peak_m": float(np.max(np.abs(cop_x - ankle))),
-        "com_peak_m": float(np.max(np.abs(com_x - ankle))),
-        "recovery_time_s": None if fell else recovery_time(t, com_x, cop_x, com0, cop0, onset),
-        "steady_state_cop_error_m": float(np.mean(np.abs(cop_x[tail] - cop0))),
-        "steady_state_com_error_m": float(np.mean(np.abs(com_x[tail] - com0))),
+    cop_x = log["cop"][:, 0]
+    out = {"fell": bool(fell), "fall_reason": reason, "fell_at_s": float(t[-1]) if fell else None}
+    if fell:  # what a fallen robot's sensors read is no result
+        out.update({key: None for key in RESULT_KEYS})
+    else:
+        out.update(_per_axis(log, t, first, onset, tail))
+    out.update({
         "peak_torque_nm": {name: float(np.max(np.abs(log["tau"][:, i]))) for i, name in enumerate(joint_names)},
         "chattering_index": chattering_index(log["tau"]),
         "cop_at_edge_s": _edge_time(log),
@@ -126,7 +162,7 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "real_time_factor": float(sim_seconds / wall) if wall > 0 else None,
         "step_time_us": _step_times(log["time_us"]),
         "step_time_p99_us": _step_times(log["time_us"], 99.0),
-    }
+    })
     if "sole_corners" in log and log["sole_corners"].size:
         out.update(compute_step_metrics(log, steps or [], first, onset, fell))
     return out

@@ -29,7 +29,8 @@ AIRBORNE_LIMIT = 0.05  # s without a foot on the ground count as a fall (a bounc
 
 @dataclass(frozen=True)
 class Scenario:
-    """Everything a run needs. ``robot`` is a name known to :func:`robots.load`;
+    """Everything a run needs. ``robot`` is a name known to :func:`robots.load` or a user's own
+    :class:`~robots.RobotDescription` (its URDF, sole frames and rectangles, nominal posture);
     ``controller`` a name of the registry (:data:`~scenarios.controllers.CONTROLLERS`):
     the thesis's momentum controller (``approach``, ``solver`` and ``gains`` apply
     to it), a Sec. 5.3 comparison, the joint-space LQR or Stephens's integral CoP
@@ -39,7 +40,7 @@ class Scenario:
     runs (and the log samples) once per period, its torques held in between."""
 
     name: str
-    robot: str = "huron"
+    robot: str | robots.RobotDescription = "huron"
     controller: str = "momentum"
     approach: int = 2
     solver: str = "hqp"
@@ -54,12 +55,42 @@ class Scenario:
     description: str = ""
 
     def __post_init__(self) -> None:
+        """Every field checked here, before anything runs: a bad value is a :class:`ParameterError`
+        naming the field and the value."""
         if self.controller not in CONTROLLERS:
             raise ParameterError(f"controller must be one of {', '.join(CONTROLLERS)}, got {self.controller!r}")
-        if not (np.isfinite(self.control_period) and self.control_period > 0):
-            raise ParameterError(f"control period must be positive, got {self.control_period}")
-        if not (np.isfinite(self.duration) and self.duration > 0):
-            raise ParameterError(f"duration must be positive, got {self.duration}")
+        if isinstance(self.robot, str):
+            if self.robot not in robots.available():
+                raise ParameterError(f"robot must be one of {', '.join(robots.available())} or a RobotDescription, "
+                                     f"got {self.robot!r}")
+        elif not isinstance(self.robot, robots.RobotDescription):
+            raise ParameterError(f"robot must be a robot's name or a RobotDescription, got {self.robot!r}")
+        if self.approach not in (1, 2):
+            raise ParameterError(f"approach must be 1 or 2, got {self.approach!r}")
+        if self.solver not in ("nullspace", "hqp"):
+            raise ParameterError(f"solver must be 'nullspace' or 'hqp', got {self.solver!r}")
+        for name in ("control_period", "duration", "mu"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (np.isfinite(value) and value > 0):
+                raise ParameterError(f"{name} must be a positive number, got {value!r}")
+        if self.duration < 2 * self.control_period:
+            raise ParameterError(f"duration {self.duration} s is shorter than two control periods "
+                                 f"({self.control_period} s): nothing to measure")
+        if isinstance(self.pushes, Push) or not isinstance(self.pushes, (tuple, list)) \
+                or not all(isinstance(p, Push) for p in self.pushes):
+            raise ParameterError(f"pushes must be a tuple of Push (one push: pushes=(push,)), got {self.pushes!r}")
+        object.__setattr__(self, "pushes", tuple(self.pushes))
+        for push in self.pushes:
+            if push.start >= self.duration:
+                raise ParameterError(f"a push starts at {push.start} s, after the run ends at {self.duration} s")
+        try:
+            noise = np.asarray(self.ft_noise, float)
+        except (TypeError, ValueError):
+            noise = np.array([np.nan])
+        if noise.shape != (2,) or not np.all(np.isfinite(noise)) or np.any(noise < 0):
+            raise ParameterError(f"ft_noise must be two finite standard deviations >= 0 (force [N], torque "
+                                 f"[N m]), got {self.ft_noise!r}")
+        object.__setattr__(self, "ft_noise", (float(noise[0]), float(noise[1])))
 
     def control_steps(self, dt: float) -> int:
         """Simulation steps per control period."""
@@ -96,7 +127,8 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
     given, is a :class:`~wbc.viewer.MeshcatViewer` of the same robot: it is
     shown a frame whenever one is due at its display rate.
     """
-    robot = robots.load(scenario.robot)
+    robot = (robots.load(scenario.robot) if isinstance(scenario.robot, str)
+             else robots.load_robot(scenario.robot, with_geometry=viewer is not None))
     dt = 1e-3
     if not robot.floating_base:
         if any(scenario.ft_noise):
@@ -234,7 +266,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     arrays["feet"] = np.array(list(robot.feet))  # the order of the per-foot columns
     metrics = compute_metrics(arrays, scenario.pushes, robot.joint_names, fell, reason, wall, controller.steps)
     metrics["scenario"] = scenario.name
-    metrics["robot"] = scenario.robot
+    metrics["robot"] = scenario.robot if isinstance(scenario.robot, str) else robot.name
     metrics["controller"] = scenario.controller
     metrics["control_period_s"] = scenario.control_period
     metrics["approach"] = scenario.approach

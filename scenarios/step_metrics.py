@@ -3,10 +3,10 @@
 * ``support_margin_min_m``: the smallest signed distance of the measured CoP to the support
   polygon of the moment (the soles measured in contact; positive inside), after the first push.
   ``com_outside_support_s``: time the CoM's ground projection spent outside that polygon.
-* ``recovery_time_x_s`` / ``recovery_time_y_s``: from the onset of the last push to the first
-  instant after which the CoM stays inside the support polygon and its speed along that axis
-  stays below ``SETTLED_SPEED`` until the end of the run; ``None`` if that never happens (or
-  the robot fell).
+* ``settled_x_s`` / ``settled_y_s``: from the onset of the last push to the first instant after
+  which the CoM stays inside the support polygon and its speed along that axis stays below
+  ``SETTLED_SPEED`` until the end of the run (the feet may have moved); ``None`` if that never
+  happens (or the robot fell).
 * ``com_travel_x_m`` / ``com_travel_y_m``: the CoM's displacement from its position at the
   first push to the end of the run.
 * ``steps_taken``; ``steps``: per step the swing side, ``length_x_m`` / ``length_y_m`` (the
@@ -49,7 +49,7 @@ def support_margins(log: dict) -> tuple[np.ndarray, np.ndarray]:
     return cop_margin, com_margin
 
 
-def recovery_times(t: np.ndarray, com_velocity: np.ndarray, com_margin: np.ndarray, onset: float) -> dict:
+def settling_times(t: np.ndarray, com_velocity: np.ndarray, com_margin: np.ndarray, onset: float) -> dict:
     """Per axis, the time from ``onset`` after which the CoM stays inside the support and slower
     than ``SETTLED_SPEED`` along that axis (None if never)."""
     out = {}
@@ -57,11 +57,11 @@ def recovery_times(t: np.ndarray, com_velocity: np.ndarray, com_margin: np.ndarr
         settled = (com_margin >= 0) & (np.abs(com_velocity[:, k]) < SETTLED_SPEED) & (t >= onset)
         unsettled = np.flatnonzero(~settled)
         if unsettled.size == 0:
-            out[f"recovery_time_{axis}_s"] = 0.0
+            out[f"settled_{axis}_s"] = 0.0
         elif unsettled[-1] + 1 >= t.size:
-            out[f"recovery_time_{axis}_s"] = None
+            out[f"settled_{axis}_s"] = None
         else:
-            out[f"recovery_time_{axis}_s"] = float(t[unsettled[-1] + 1] - onset)
+            out[f"settled_{axis}_s"] = float(t[unsettled[-1] + 1] - onset)
     return out
 
 
@@ -108,9 +108,9 @@ def compute_step_metrics(log: dict, steps: list[dict], first: float, onset: floa
         "com_travel_y_m": float(log["com"][-1, 1] - log["com"][start, 1]),
     }
     if fell:
-        out.update({"recovery_time_x_s": None, "recovery_time_y_s": None})
+        out.update({"settled_x_s": None, "settled_y_s": None})
     else:
-        out.update(recovery_times(t, log["com_velocity"], com_margin, onset))
+        out.update(settling_times(t, log["com_velocity"], com_margin, onset))
     records = step_records(steps)
     out.update({"steps_taken": len(steps), "steps": records,
                 "foot_slip_m": foot_slip(t, log["soles"], log["foot_contact"])})

@@ -88,7 +88,7 @@ def test_huron_recovers_from_80N(approach):
 def test_a_slower_control_period_holds_the_torques_between_control_steps():
     with pytest.raises(ParameterError, match="multiple of the 0.001 s simulation step"):
         run(_short("odd", control_period=0.0025))
-    with pytest.raises(ParameterError, match="control period must be positive"):
+    with pytest.raises(ParameterError, match="control_period must be a positive number"):
         _short("zero", control_period=0.0)
     with pytest.raises(ParameterError, match="no force/torque sensors"):
         run(_short("noisy-planar", robot="huron_sagittal", ft_noise=(1.0, 0.1)))

@@ -7,7 +7,7 @@ import pytest
 
 from scenarios import Push, Scenario, run
 from scenarios.controllers import SteppingGains
-from scenarios.step_metrics import foot_slip, recovery_times, step_records, support_margins
+from scenarios.step_metrics import foot_slip, settling_times, step_records, support_margins
 
 
 def _after_touchdown(result) -> float:
@@ -39,7 +39,7 @@ def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swin
     assert np.all(log["foot_contact"][tail] > 0.5)  # both soles on the ground...
     assert np.all(np.abs(log["sole_corners"][tail][..., 2]) < 0.005)  # ...and flat on it: every corner
     assert np.all(np.linalg.norm(log["com_velocity"][tail][:, :2], axis=1) < 0.05)
-    assert m["recovery_time_x_s"] is not None and m["recovery_time_y_s"] is not None  # settled over the new support
+    assert m["settled_x_s"] is not None and m["settled_y_s"] is not None  # settled over the new support
 
 
 def test_support_margins_follow_the_feet_in_contact():
@@ -55,13 +55,13 @@ def test_support_margins_follow_the_feet_in_contact():
     assert np.isnan(cop_margin[2]) and np.isnan(com_margin[2])  # no foot on the ground
 
 
-def test_recovery_time_per_axis_and_foot_slip():
+def test_settling_time_per_axis_and_foot_slip():
     t = np.arange(0, 3.0, 0.01)
     velocity = np.zeros((t.size, 3))
     velocity[t < 2.0, 0] = 0.2  # x settles at 2 s, y was never moving
     margin = np.where(t < 1.5, -0.01, 0.02)  # the CoM inside the support from 1.5 s
-    times = recovery_times(t, velocity, margin, onset=1.0)
-    assert times["recovery_time_x_s"] == pytest.approx(1.0) and times["recovery_time_y_s"] == pytest.approx(0.5)
+    times = settling_times(t, velocity, margin, onset=1.0)
+    assert times["settled_x_s"] == pytest.approx(1.0) and times["settled_y_s"] == pytest.approx(0.5)
     soles = np.zeros((t.size, 2, 3))
     contact = np.ones((t.size, 2))
     soles[t >= 1.0, 0, 0] = 0.3  # the left foot stepped: lifted at 0.8 s, landed 0.3 m ahead at 1.0 s

@@ -47,10 +47,25 @@ class Push:
     height: float = 0.1
 
     def __post_init__(self) -> None:
-        if self.duration <= 0 or self.start < 0:
+        def finite(name, value, size=None):
+            try:
+                array = np.asarray(value, float)
+            except (TypeError, ValueError):
+                raise ParameterError(f"push {name} must be numbers, got {value!r}") from None
+            if (size is not None and array.shape != (size,)) or (size is None and array.shape != ()) \
+                    or not np.all(np.isfinite(array)):
+                raise ParameterError(f"push {name} must be {size or 1} finite number{'s' if size else ''}, got {value!r}")
+            return array
+
+        start, duration = float(finite("start", self.start)), float(finite("duration", self.duration))
+        if duration <= 0 or start < 0:
             raise ParameterError(f"push needs start >= 0 and duration > 0, got {self.start}, {self.duration}")
-        if len(self.force) != 3 or not np.all(np.isfinite(self.force)):
-            raise ParameterError(f"push force must be 3 finite numbers, got {self.force}")
+        finite("force", self.force, 3)
+        finite("height", self.height)
+        if self.point is not None:
+            finite("point", self.point, 3)
+        if self.body is not None and not isinstance(self.body, str):
+            raise ParameterError(f"push body must be a link name, got {self.body!r}")
 
     def active(self, t: float) -> bool:
         return self.start <= t < self.start + self.duration
