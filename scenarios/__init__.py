@@ -3,8 +3,8 @@
 The top layer: depends on ``tasks``, ``wbc`` and ``robots``; nothing imports it.
 """
 
-from wbc.sim import Push
+from wbc.sim import Dropout, Faults, Push
 
 from .scenario import RunResult, Scenario, run
 
-__all__ = ["Push", "RunResult", "Scenario", "run"]
+__all__ = ["Dropout", "Faults", "Push", "RunResult", "Scenario", "run"]

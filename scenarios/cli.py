@@ -96,7 +96,9 @@ def _run(args) -> int:
                                  f"got {args.ft_noise!r}")
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
                                                controller=args.controller, ft_noise=noise,
-                                               control_period=args.control_period)
+                                               control_period=args.control_period, faults=_faults(args))
+    if args.weight_estimate is not None:
+        scenario = _with_weight_estimate(scenario, args.weight_estimate)
     _writable_folder(args.out, "--out")  # the outputs' places, checked before the run
     if args.record:
         _writable_folder(os.path.dirname(os.path.abspath(args.record)), "--record")
@@ -158,6 +160,38 @@ def _run(args) -> int:
     return 1 if m["fell"] else 0
 
 
+def _faults(args):
+    """The simulator-only faults of the ``--mass-scale`` ... ``--dropout`` flags (None: none given)."""
+    from wbc.sim import Dropout, Faults
+
+    dropouts = []
+    for text in args.dropout or ():
+        parts = text.split(",")
+        try:
+            foot, start, duration = parts[0], float(parts[1]), float(parts[2])
+        except (IndexError, ValueError):
+            raise ParameterError(f"--dropout takes FOOT,START,DURATION[,freeze|zero], got {text!r}") from None
+        dropouts.append(Dropout(foot, start, duration, *parts[3:4]))
+    fields = {"mass_scale": args.mass_scale, "ground_mu": args.ground_mu, "joint_damping": args.joint_damping,
+              "joint_friction": args.joint_friction, "saturate": args.saturate or None,
+              "sensor_delay": args.sensor_delay, "control_delay": args.control_delay, "seed": args.seed,
+              "dropout": tuple(dropouts) or None}
+    given = {k: v for k, v in fields.items() if v is not None}
+    return Faults(**given) if given else None
+
+
+def _with_weight_estimate(scenario, hz: float):
+    """The scenario with the standing controller's model-error compensation (the stepping
+    controller's standing phases too) at cut-off ``hz``."""
+    from dataclasses import replace
+
+    from .controllers import SteppingGains
+
+    stepping = scenario.stepping or SteppingGains()
+    return scenario.with_options(gains=replace(scenario.gains, weight_estimate_hz=hz),
+                                 stepping=replace(stepping, standing=replace(stepping.standing, weight_estimate_hz=hz)))
+
+
 def _number(value, spec: str) -> str:
     return "n/a" if value is None else format(value, spec)
 
@@ -198,6 +232,22 @@ def build_parser() -> argparse.ArgumentParser:
                      help="run the controller every SECONDS (a multiple of the 1 ms simulation step; default 0.001)")
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
     run.add_argument("--viewer", action="store_true", help="show the run live in Meshcat (prints the URL)")
+    faults = run.add_argument_group("faults", "the simulated robot differs from the controller's model "
+                                               "(simulator only; see wbc.sim.Faults)")
+    faults.add_argument("--mass-scale", type=float, default=None, help="every link's mass and inertia times this")
+    faults.add_argument("--ground-mu", type=float, default=None, help="the ground's friction (the controller keeps its μ)")
+    faults.add_argument("--joint-damping", type=float, default=None, help="unmodelled joint damping [N m s/rad]")
+    faults.add_argument("--joint-friction", type=float, default=None, help="unmodelled joint friction [N m]")
+    faults.add_argument("--saturate", action="store_true", help="the simulator clips torques at the effort limits")
+    faults.add_argument("--sensor-delay", type=int, default=None, help="the controller reads N control steps late")
+    faults.add_argument("--control-delay", type=int, default=None, help="the torques act N control steps late")
+    faults.add_argument("--dropout", action="append", metavar="FOOT,START,DURATION[,MODE]",
+                        help="a foot's F/T sensor frozen (MODE freeze, the default) or zero for a window [s]")
+    faults.add_argument("--seed", type=int, default=None, help="the F/T noise's seed")
+    run.add_argument("--weight-estimate", type=float, default=None, metavar="HZ",
+                     help="model-error compensation: the weight the feet measure, low-passed at HZ (0.5 is "
+                          "tested), against the model's (StandingGains.weight_estimate_hz; off by default, "
+                          "as the thesis)")
     run.add_argument("--viewer-address", default="127.0.0.1", metavar="ADDRESS",
                      help="the interface the viewer's web page is served on (default: this machine only; "
                           "0.0.0.0 shares it with the network)")

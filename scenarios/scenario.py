@@ -9,6 +9,7 @@ and the sensor noise; :func:`run` simulates it in pybullet and logs everything.
 
 from __future__ import annotations
 
+import collections
 import time
 from dataclasses import dataclass, field, replace
 
@@ -17,7 +18,7 @@ import numpy as np
 import robots
 from wbc import balance
 from wbc.errors import ParameterError, StateError, WbcError
-from wbc.sim import PlanarSim, Push, PybulletSim
+from wbc.sim import Faults, PlanarSim, Push, PybulletSim
 from wbc.viewer import Frame
 
 from .controllers import CONTROLLERS, LqrGains, StandingGains, SteppingGains, build_controller
@@ -52,6 +53,7 @@ class Scenario:
     control_period: float = 1e-3
     lqr_gains: LqrGains | None = None
     stepping: SteppingGains | None = None
+    faults: Faults = field(default_factory=Faults)
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -91,6 +93,8 @@ class Scenario:
             raise ParameterError(f"ft_noise must be two finite standard deviations >= 0 (force [N], torque "
                                  f"[N m]), got {self.ft_noise!r}")
         object.__setattr__(self, "ft_noise", (float(noise[0]), float(noise[1])))
+        if not isinstance(self.faults, Faults):
+            raise ParameterError(f"faults must be a Faults, got {self.faults!r}")
 
     def control_steps(self, dt: float) -> int:
         """Simulation steps per control period."""
@@ -131,11 +135,14 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
              else robots.load_robot(scenario.robot, with_geometry=viewer is not None))
     dt = 1e-3
     if not robot.floating_base:
+        if scenario.faults != Faults():
+            raise ParameterError(f"{robot.name}: faults are simulated in pybullet; the planar model has none")
         if any(scenario.ft_noise):
             raise ParameterError(f"{robot.name} has no force/torque sensors to add noise to (its CoP is the "
                                  "simulated ground reaction)")
         return _simulate(scenario, robot, PlanarSim(robot, dt), dt, viewer)
-    sim = PybulletSim(robot, dt=dt, mu=scenario.mu, ft_noise=scenario.ft_noise)
+    sim = PybulletSim(robot, dt=dt, mu=scenario.mu, ft_noise=scenario.ft_noise, seed=scenario.faults.seed,
+                      faults=scenario.faults)
     try:
         return _simulate(scenario, robot, sim, dt, viewer)
     finally:
@@ -202,6 +209,10 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     tau = np.zeros(robot.na)  # replaced at step 0, the first control step
     check_every = max(1, int(round(FALL_CHECK_PERIOD / (hold * dt))))
     airborne = 0.0
+    # the faults' delays: the controller reads what the sensors said, and its torques act, that many steps late
+    true_com = scenario.faults.changes_model
+    readings = collections.deque(maxlen=scenario.faults.sensor_delay + 1)
+    commands = collections.deque(maxlen=scenario.faults.control_delay + 1)
     for k in range(steps):
         if k % hold:  # between control steps the torques are held (zero-order hold)
             sim.step(tau, scenario.pushes)
@@ -219,18 +230,22 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
             fell, reason = True, f"no foot on the ground for {AIRBORNE_LIMIT * 1e3:.0f} ms"
             break
         cop = measurement.cop
+        readings.append((q, v, measurement))
         t1 = time.perf_counter()
         try:
-            tau, info = controller.step(t, q, v, measurement)
+            command, info = controller.step(t, *readings[0])
         except WbcError as exc:
             fell, reason = True, f"controller failed: {exc}"
             break
         t2 = time.perf_counter()
+        commands.append(command)
+        tau = commands[0]
         sim.step(tau, scenario.pushes)
         t3 = time.perf_counter()
         state = controller.state
         log["t"].append(t)
-        log["com"].append(state.com.copy())
+        # the true CoM under model error (the controller's model computes another one)
+        log["com"].append(sim.com() if true_com else state.com.copy())
         log["com_velocity"].append(state.com_velocity.copy())
         log["com_reference"].append(state.com.copy() if info.com_reference is None else info.com_reference.copy())
         log["cop"].append(cop)

@@ -60,6 +60,11 @@ def test_a_push_names_the_bad_field_and_value(fields, message):
     (["--ft-noise=inf,0"], "got 'inf,0'"),
     (["--record", "/etc/passwd/x/run.html"], "--record: cannot write into '/etc/passwd/x'"),
     (["--out", "/etc/passwd/out"], "--out: cannot write into '/etc/passwd/out'"),
+    (["--dropout", "left,1"], "--dropout takes FOOT,START,DURATION[,freeze|zero], got 'left,1'"),
+    (["--dropout", "left,1,0.1,flicker"], "dropout mode must be one of"),
+    (["--mass-scale", "-1"], "faults: mass_scale must be a positive number, got -1.0"),
+    (["--sensor-delay", "-2"], "faults: sensor_delay must be a whole number >= 0, got -2"),
+    (["--weight-estimate", "nan"], "weight_estimate_hz must be a cut-off >= 0 [Hz] (0: off), got nan"),
 ])
 def test_the_cli_says_what_is_wrong_in_one_line_before_the_run(argv, message, capsys):
     assert main(["run", "quiet-standing", *argv]) == 2

@@ -57,6 +57,8 @@ from wbc.solvers import HierarchicalQP, NullspaceSolver
 
 from .static_torque import StaticTorqueDescent
 
+GRAVITY = 9.81  # [m/s²]
+
 APPROACHES = (1, 2)
 REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
 LINEAR_LAWS = ("sliding_mode", "damping")
@@ -89,7 +91,10 @@ class StandingGains:
     :mod:`.static_torque`); and
     reaching_q [1/s], the linear term of the reaching law (see
     :meth:`StandingPushRecovery.angular_target` and
-    :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone).
+    :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone);
+    weight_estimate_hz [Hz], model-error compensation (zero: none, the thesis's): the cut-off of
+    the low-pass on the measured weight whose difference from the model's is compensated (see
+    :meth:`StandingPushRecovery.compensate`).
     """
 
     linear: str = "sliding_mode"
@@ -122,6 +127,7 @@ class StandingGains:
     k_static: float = 1.5
     reflex_on: float = 0.05
     reflex_off: float = 0.01
+    weight_estimate_hz: float = 0.0
 
     def __post_init__(self) -> None:
         if self.reaching not in REACHING_LAWS:
@@ -132,6 +138,8 @@ class StandingGains:
             raise ParameterError(f"trunk must be one of {TRUNK_FEEDBACK}, got {self.trunk!r}")
         if self.posture not in POSTURE_LAWS:
             raise ParameterError(f"posture must be one of {POSTURE_LAWS}, got {self.posture!r}")
+        if not (math.isfinite(self.weight_estimate_hz) and self.weight_estimate_hz >= 0):
+            raise ParameterError(f"weight_estimate_hz must be a cut-off >= 0 [Hz] (0: off), got {self.weight_estimate_hz!r}")
         if not 0 <= self.reflex_off <= self.reflex_on:
             raise ParameterError(f"need 0 <= reflex_off <= reflex_on, got {self.reflex_off}, {self.reflex_on}")
 
@@ -234,6 +242,11 @@ class StandingPushRecovery(Controller):
         self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure="previous")
         self.fz_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
         self.cop_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
+        self.weight_filter = None
+        self.extra_weight = 0.0  # [N], the compensation's estimate of the weight the model lacks
+        if g.weight_estimate_hz > 0 and robot.floating_base:
+            self.weight_filter = LowPass(g.weight_estimate_hz, 1.0 / dt)
+            self.weight_filter(self.state.mass * GRAVITY)  # it starts from the model's weight
         # the trunk: the free-flyer's frame, or the planar model's hip link
         self.base_frame = robot.model.names[1] if robot.floating_base else "hip"
         self._reference_set = False
@@ -249,6 +262,21 @@ class StandingPushRecovery(Controller):
         if self.lateral is not None:
             self.lateral.set_reference(com)
         self._reference_set = True
+
+    def compensate(self, fz: float) -> None:
+        """Model-error compensation (``weight_estimate_hz`` > 0): the weight the feet carry, from the
+        measured normal forces low-passed at that cut-off, against the model's m g; the difference,
+        ΔW, is taken as a vertical force at the CoM that the model does not know of, and added to
+        the nonlinear effects the QP's equations of motion use, h + J_cᵀ (0, 0, ΔW). For masses all
+        off by one factor this is exact (gravity's generalised force is J_cᵀ m g); for one heavy
+        link it is the nearest force at the CoM. A departure from the thesis, whose controller
+        computes its torques for the model's masses: with every mass 10 % heavier the robot sags
+        and its CoM wanders (4.3 mm from where it stood, 3 s after an 80 N push)."""
+        if self.weight_filter is None:
+            return
+        s = self.state
+        self.extra_weight = self.weight_filter(fz) - s.mass * GRAVITY
+        s.h += s.J_com[2] * self.extra_weight
 
     def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
         """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus trunk feedback.
@@ -330,6 +358,7 @@ class StandingPushRecovery(Controller):
             p = self.posture
             p.set_reference(s.q[p.q_idx], self.recovery.velocity(s)[p.v_idx])
         fz_filtered = self.fz_filter(fz)
+        self.compensate(fz)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
         com_acc = float(self.linear.com_acceleration(s)[0])
         h_y = self.angular_target(cop_x, fz_filtered, com_acc)

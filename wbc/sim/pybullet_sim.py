@@ -25,6 +25,7 @@ from ..controller import FootReading, Measurement
 from ..cop import cop_from_wrenches, ground_wrench
 from ..errors import ParameterError, StateError
 from .bridge import from_pinocchio, quaternion_matrix
+from .faults import Faults
 
 
 GRAVITY = (0.0, 0.0, -9.81)
@@ -111,10 +112,14 @@ class PybulletSim:
             noise added to the force/torque sensors.
         solver_iterations: pybullet contact solver iterations.
         seed: noise seed.
+        faults: what the simulated robot does differently from the model (:class:`.Faults`:
+            masses and centres of mass, ground friction, joint losses, torque saturation,
+            sensor dropout; the delays are the scenario loop's).
     """
 
     def __init__(self, robot: Robot, dt: float = 1e-3, mu: float = 0.9, gui: bool = False,
-                 ft_noise: tuple[float, float] = (0.0, 0.0), solver_iterations: int = 30, seed: int = 0) -> None:
+                 ft_noise: tuple[float, float] = (0.0, 0.0), solver_iterations: int = 30, seed: int = 0,
+                 faults: Faults | None = None) -> None:
         import pybullet
         import pybullet_data
 
@@ -125,6 +130,10 @@ class PybulletSim:
         self.dt = dt
         self.time = 0.0
         self.ft_noise = ft_noise
+        self.faults = faults = faults or Faults()
+        unknown = sorted({d.foot for d in faults.dropout} - set(robot.feet))
+        if unknown:
+            raise ParameterError(f"faults: dropout of feet {unknown} that {robot.name} does not have; feet: {sorted(robot.feet)}")
         self.rng = np.random.default_rng(seed)
         self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         p, c = pybullet, self.client
@@ -152,13 +161,19 @@ class PybulletSim:
         self._v = np.zeros(robot.nv)
         for link in [-1] + list(range(p.getNumJoints(self.body, physicsClientId=c))):
             p.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        mu = faults.ground_mu if faults.ground_mu is not None else mu
         p.changeDynamics(self.plane, -1, lateralFriction=mu, physicsClientId=c)
         self.feet = {}
+        # the foot's mass and centre of mass (in its link frame) from the controller's model, not the
+        # simulator's: the sensors' foot-weight correction is the estimator's, and must not see a fault
         self._foot_mass: dict[str, float] = {}
+        self._foot_lever: dict[str, np.ndarray] = {}
         for side, foot in robot.feet.items():
             link = self._foot_link(foot.sole_frame)
             self.feet[side] = link
-            self._foot_mass[side] = p.getDynamicsInfo(self.body, link, physicsClientId=c)[0]
+            inertia = robot.model.inertias[robot.model.frames[robot.frame_id(foot.sole_frame)].parentJoint]
+            self._foot_mass[side] = float(inertia.mass)
+            self._foot_lever[side] = np.array(inertia.lever)
             p.changeDynamics(self.body, link, lateralFriction=mu, physicsClientId=c)
             p.enableJointForceTorqueSensor(self.body, link, True, physicsClientId=c)
         p.setJointMotorControlArray(self.body, self.joint_ids, p.VELOCITY_CONTROL,
@@ -167,10 +182,13 @@ class PybulletSim:
         self._foot_links = list(self.feet.values())
         self.min_height = 0.0
         self.hip_height = hip_height(robot)
+        self.effort_limit = robot.effort_limit
+        self._held: dict[str, SensorWrench] = {}  # a dropped-out sensor's last reading
+        self._link_masses: np.ndarray | None = None
 
     def _sim_urdf(self) -> str:
         with open(self.robot.description.urdf) as f:
-            text = strip_massless_fixed_links(f.read())
+            text = self.faults.apply_to_urdf(strip_massless_fixed_links(f.read()))
         path = os.path.join(tempfile.mkdtemp(prefix="wbc-sim-"), f"{self.robot.name}.urdf")
         with open(path, "w") as f:
             f.write(text)
@@ -239,6 +257,12 @@ class PybulletSim:
         if tau.shape != (len(self.joint_ids),) or not np.all(np.isfinite(tau)):
             raise StateError(f"torques must be {len(self.joint_ids)} finite values, got {tau}")
         p, c = self.p, self.client
+        faults = self.faults
+        if faults.saturate:
+            tau = np.clip(tau, -self.effort_limit, self.effort_limit)
+        if faults.joint_damping or faults.joint_friction:
+            velocity = np.array([s[1] for s in p.getJointStates(self.body, self.joint_ids, physicsClientId=c)])
+            tau = tau - faults.joint_losses(velocity)
         p.setJointMotorControlArray(self.body, self.joint_ids, p.TORQUE_CONTROL, forces=tau, physicsClientId=c)
         for push in pushes:
             if push.active(self.time):
@@ -285,7 +309,7 @@ class PybulletSim:
             # reads the opposite, the foot's action on the leg, about the joint.
             fx, fy, fz, tx, ty, tz = joint[2]
             r = p.getMatrixFromQuaternion(state[1])  # inertial frame → world, row-major
-            com, origin = state[0], state[4]
+            com, origin = state[0], state[4]  # the simulated foot's centre of mass, the joint
             force = (-(r[0] * fx + r[1] * fy + r[2] * fz), -(r[3] * fx + r[4] * fy + r[5] * fz),
                      -(r[6] * fx + r[7] * fy + r[8] * fz))
             ax, ay, az = com[0] - origin[0], com[1] - origin[1], com[2] - origin[2]
@@ -298,13 +322,40 @@ class PybulletSim:
             if self.ft_noise[1] > 0:
                 torque = torque + self.rng.normal(0.0, self.ft_noise[1], 3)
             sensors[side] = SensorWrench(origin, force, torque)
-            inertia[side] = (self._foot_mass[side], com)
+            for dropout in self.faults.dropout:
+                if dropout.foot == side and dropout.active(self.time):
+                    sensors[side] = (self._held.setdefault(side, sensors[side]) if dropout.mode == "freeze"
+                                     else SensorWrench(origin, np.zeros(3), np.zeros(3)))
+                    break
+            else:
+                self._held.pop(side, None)
+            inertia[side] = (self._foot_mass[side], self._model_com(side, state))
         return sensors, inertia
 
+    def com(self) -> np.ndarray:
+        """The simulated robot's centre of mass (world), from pybullet's own links: under model-error
+        faults, not the controller model's."""
+        p, c = self.p, self.client
+        if self._link_masses is None:
+            links = range(p.getNumJoints(self.body, physicsClientId=c))
+            self._link_masses = np.array([p.getDynamicsInfo(self.body, i, physicsClientId=c)[0] for i in [-1, *links]])
+        base = p.getBasePositionAndOrientation(self.body, physicsClientId=c)[0]
+        states = p.getLinkStates(self.body, list(range(len(self._link_masses) - 1)), physicsClientId=c)
+        positions = np.array([base, *[state[0] for state in states]])
+        return self._link_masses @ positions / self._link_masses.sum()
+
     def foot_inertia(self, side: str) -> tuple[float, np.ndarray]:
-        """Mass [kg] and world CoM [m] of the body under an ankle sensor (the foot)."""
-        state = self.p.getLinkState(self.body, self.feet[side], physicsClientId=self.client)
-        return self._foot_mass[side], np.asarray(state[0])
+        """Mass [kg] and world CoM [m] of the body under an ankle sensor (the foot), by the model."""
+        state = self.p.getLinkState(self.body, self.feet[side], computeForwardKinematics=True,
+                                    physicsClientId=self.client)
+        return self._foot_mass[side], self._model_com(side, state)
+
+    def _model_com(self, side: str, state) -> np.ndarray:
+        """The model's foot centre of mass (world) at the simulated foot's link pose (``getLinkState``)."""
+        r = self.p.getMatrixFromQuaternion(state[5])  # the link frame → world, row-major
+        x, y, z = self._foot_lever[side]
+        return np.array([state[4][0] + r[0] * x + r[1] * y + r[2] * z, state[4][1] + r[3] * x + r[4] * y + r[5] * z,
+                         state[4][2] + r[6] * x + r[7] * y + r[8] * z])
 
     def contact_points(self) -> list[tuple[int, tuple[float, float, float], float]]:
         """(link, world position on the ground, normal force) of every robot–ground contact."""
