@@ -149,6 +149,12 @@ def _run(args) -> int:
                           for s in m["steps"])
         print(f"  {m['steps_taken']} step(s): {steps}")
         print(f"  settled over the new support after x {rx} s, y {ry} s; largest foot slip {m['foot_slip_m'] * 1e3:.0f} mm")
+    trouble = [f"{m[key]} {what}" for key, what in (
+        ("qp_fallbacks", "control steps held the last torques (a failed QP)"),
+        ("qp_partial_steps", "kept only the levels above a failed one"),
+        ("sensor_substituted_steps", "gave a failed F/T sensor's foot its last good reading")) if m.get(key)]
+    if trouble:
+        print(f"  warning: {'; '.join(trouble)}")
     times = ", ".join(f"{k.replace('_', ' ')} {v:.0f}" for k, v in m["step_time_us"].items())
     print(f"  per control step (median, us): {times}")
     if out_dir is not None:

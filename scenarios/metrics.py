@@ -25,6 +25,8 @@ along y, with the suffix ``_y``):
   2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
 * ``qp_fallbacks`` / ``qp_partial_steps``: control steps that held the previous
   solution (the QP failed) / that kept only the levels above a failed one.
+* ``sensor_substituted_steps``: control steps on which a failed F/T sensor's foot was given its
+  last good reading (:class:`wbc.sensor_monitor.SensorMonitor`).
 * ``step_time_us`` / ``step_time_p99_us``: median / 99th percentile wall time
   per control step of reading the state and sensors, of the controller (of
   which ``solve``, the QP or projection) and of the simulator's step.
@@ -157,6 +159,7 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "max_constraint_violation": float(np.max(log["violation"])) if log["violation"].size else 0.0,
         "qp_fallbacks": int(np.sum(log["qp_ok"] == 0.0)),
         "qp_partial_steps": int(np.sum(log["qp_partial"])),
+        "sensor_substituted_steps": int(np.sum(log["sensor_substituted"] > 0)) if "sensor_substituted" in log else 0,
         "sim_seconds": sim_seconds,
         "wall_seconds": float(wall),
         "real_time_factor": float(sim_seconds / wall) if wall > 0 else None,

@@ -18,6 +18,7 @@ import numpy as np
 import robots
 from wbc import balance
 from wbc.errors import ParameterError, StateError, WbcError
+from wbc.sensor_monitor import SensorMonitor
 from wbc.sim import Faults, PlanarSim, Push, PybulletSim
 from wbc.viewer import Frame
 
@@ -199,7 +200,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     ankle_x = _ankle_x(robot, controller.state, q0)
     names = ("t", "com", "com_velocity", "com_reference", "cop", "cop_contacts", "tau", "q", "foot_fz",
              "foot_contact", "soles", "sole_corners", "push", "violation", "qp_ok", "qp_partial",
-             "time_us") + tuple(controller.log_names)
+             "time_us", "sensor_substituted") + tuple(controller.log_names)
     log = {k: [] for k in names}
     soles = [robot.frame_id(foot.sole_frame) for foot in robot.feet.values()]
     corners = [[robot.frame_id(c) for c in robot.corner_frames(side)] for side in robot.feet] if robot.floating_base else []
@@ -213,6 +214,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     true_com = scenario.faults.changes_model
     readings = collections.deque(maxlen=scenario.faults.sensor_delay + 1)
     commands = collections.deque(maxlen=scenario.faults.control_delay + 1)
+    monitor = SensorMonitor()
     for k in range(steps):
         if k % hold:  # between control steps the torques are held (zero-order hold)
             sim.step(tau, scenario.pushes)
@@ -221,7 +223,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         t0 = time.perf_counter()
         q, v = sim.state()
         try:
-            measurement = sim.measurement()
+            measurement = monitor.check(sim.measurement())  # a failed F/T sensor bridged, and counted
         except StateError:  # the planar model's foot would leave the ground
             fell, reason = True, "no normal force on the feet"
             break
@@ -259,6 +261,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         for name in controller.log_names:
             log[name].append(info.values[name])
         log["push"].append(float(any(p.active(t) for p in scenario.pushes)))
+        log["sensor_substituted"].append(float(len(measurement.substituted)))
         solution = info.solution
         log["violation"].append(solution.problem.max_violation(solution.x) if solution else 0.0)
         log["qp_ok"].append(float(solution.ok) if solution else 1.0)

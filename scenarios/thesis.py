@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from wbc.sim import Push
 
-from .controllers import StandingGains
+from .controllers import StandingGains, SteppingGains
 from .scenario import Scenario
 
 
@@ -15,9 +15,10 @@ def _push(force: float, start: float = 1.0, height: float = 0.1, lateral: float 
     return Push((force, lateral, 0.0), start=start, duration=0.1, height=height)
 
 
-def _step(name: str, robot: str, pushes: tuple[Push, ...], description: str, duration: float = 4.0) -> Scenario:
+def _step(name: str, robot: str, pushes: tuple[Push, ...], description: str, duration: float = 4.0,
+          stepping: SteppingGains | None = None) -> Scenario:
     return Scenario(name, robot=robot, controller="stepping", pushes=pushes, duration=duration,
-                    description=description)
+                    description=description, stepping=stepping)
 
 
 SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
@@ -64,7 +65,8 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
     _step("step-second-push", "huron_bent", (_push(150), _push(60, start=1.2)),
           "150 N forward, then 60 N more during the swing, bent-knee HURON: falls today"),
     _step("step-forward-200N-talos", "talos_legs", (_push(200),),
-          "200 N forward, Talos legs (standing alone falls at 109 N): one step (thesis Ch. 7)"),
+          "200 N forward, Talos legs (standing alone falls at 109 N): one step, the swing leg by inverse "
+          "kinematics (thesis Ch. 7)", duration=6.0, stepping=SteppingGains(swing="ik")),
 ]}
 
 

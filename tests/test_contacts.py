@@ -2,6 +2,7 @@
 the corner formulation, and contacts that come and go (with force ramps)."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from conftest import random_state
@@ -188,3 +189,59 @@ def test_the_fallback_holds_the_torques_across_a_change_of_contacts(huron_bent, 
     assert not held.ok and "holding the previous solution" in caplog.text
     assert np.array_equal(held.tau, good.tau) and np.array_equal(held.qdd, good.qdd)
     assert "f:left" not in held.layout and np.array_equal(held.force("right"), good.force("right"))
+
+
+def test_a_demand_beyond_friction_saturates_the_pyramid_and_the_physics_holds(huron_bent):
+    """The CoM asked to accelerate at 10 m/s² forward on μ = 0.1 (so that friction, not the toe
+    edge, limits it): the soles' corner forces push forward at the pyramid's edge (μ/√2 per axis,
+    the inner pyramid), the task is left unmet, and the solution still satisfies the equations
+    of motion and the cones."""
+    robot = huron_bent
+    state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
+    contacts = [PlanarContact(robot, side, mu=0.1) for side in ("left", "right")]
+    stack = Stack(robot, contacts)
+    stack.add_constraint(TorqueLimits())
+    com = stack.add(ComTask(PD(50.0, 0.0), state.com + np.array([0.2, 0.0, 0.0]), axes="x"), priority=1)
+    stack.add(PostureTask(PD(10.0), robot.nominal_configuration()[7:]), priority=1, weight=1e-2)
+    solution = WeightedQP().solve(stack.build(state))
+    assert solution.ok
+    check_physics(robot, state, contacts, solution)
+    facet = 0.1 / np.sqrt(2)
+    for contact in contacts:
+        _, forces = solution.point_forces(contact.name)
+        assert forces[:, 0].sum() > 0  # the sole pushes forward...
+        np.testing.assert_allclose(forces[:, 0], facet * forces[:, 2], rtol=1e-5, atol=1e-6)  # ...at the edge
+    wrenches = [solution.force(c.name) for c in contacts]
+    assert sum(w[0] for w in wrenches) == pytest.approx(facet * sum(w[2] for w in wrenches), rel=1e-5)
+    assert solution.residuals()[com.name] > 1.0  # 10 m/s² asked, about μ/√2 g given
+
+
+def test_rotated_soles_carry_their_cones_and_corner_forces_with_them(huron_bent, rng):
+    """Soles rolled and yawed (the base turned, the legs nominal): the wrench lives in the sole
+    frame, its corner forces in world axes reproduce it about the sole, and each is in the
+    pyramid about the sole's own normal; a transposed rotation anywhere would break one."""
+    robot = huron_bent
+    q = robot.nominal_configuration()
+    q[3:7] = pin.Quaternion(pin.exp3(np.array([0.2, -0.1, 0.7]))).coeffs()  # roll, pitch, yaw
+    state = ModelState(robot).update(q, rng.normal(0, 0.05, robot.nv))
+    contacts = [PlanarContact(robot, side, mu=0.5) for side in ("left", "right")]
+    stack = Stack(robot, contacts)
+    stack.add_constraint(TorqueLimits())
+    stack.add(ComTask(PD(50.0), state.com + np.array([0.02, -0.01, 0.0])), priority=1)
+    stack.add(PostureTask(PD(10.0), q[7:]), priority=1, weight=1e-2)
+    for contact in contacts:
+        stack.add(ForceRegularizationTask(contact.name), priority=1, weight=1e-4)
+    solution = WeightedQP().solve(stack.build(state))
+    check_physics(robot, state, contacts, solution)
+    facet = 0.5 / np.sqrt(2)
+    for contact in contacts:
+        frame = state.frame(contact.frame_id)
+        R, origin = frame.rotation, frame.position
+        assert abs(R[2, 2]) < 0.99  # the sole's normal is not the world's z
+        wrench = solution.force(contact.name)
+        points, forces = solution.point_forces(contact.name)
+        np.testing.assert_allclose(forces.sum(axis=0), R @ wrench[:3], atol=1e-8)
+        np.testing.assert_allclose(np.cross(points - origin, forces).sum(axis=0), R @ wrench[3:], atol=1e-8)
+        local = forces @ R  # each corner force in the sole's axes
+        assert np.all(local[:, 2] >= -1e-9)
+        assert np.all(np.abs(local[:, :2]) <= facet * local[:, 2:3] + 1e-8)

@@ -218,7 +218,10 @@ def test_nullspace_refuses_inequalities_unless_told(huron):
     with pytest.raises(FormulationError, match="equality-only"):
         NullspaceSolver().solve(stack.build(state))
     solution = NullspaceSolver(inequalities="ignore").solve(stack.build(state))
-    assert isinstance(solution.violations(), list)
+    problem = solution.problem
+    assert problem.violations(solution.x, inequalities=False) == []  # the equations of motion and contacts hold
+    inequality_names = set(problem.inequalities.names)
+    assert all(name in inequality_names for name, _ in solution.violations())  # only ignored rows may be off
 
 
 def _hold_posture_with_weak_motors(stack, robot, state):

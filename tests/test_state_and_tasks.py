@@ -166,6 +166,34 @@ def test_task_feedback_enters_the_target(huron, rng):
     assert np.allclose(lin.compute(state).target, huron.mass * desired - state.Ag_drift[:3])
 
 
+def test_frame_tasks_with_gains_pull_the_frame_towards_its_reference(robot, rng):
+    """Non-zero gains, a rotated sole: the target is k_p times the displacement to the reference
+    (world axes, rotation about the world axis), minus k_d times the frame's velocity, minus the
+    drift, each from Pinocchio directly; a sign or a frame (local for world) would show."""
+    model, data = robot.model, robot.model.createData()
+    sole = robot.foot("left").sole_frame
+    fid = robot.frame_id(sole)
+    q, v = random_state(robot, rng)
+    state = ModelState(robot).update(q, v)
+    pin.forwardKinematics(model, data, q, v, np.zeros(robot.nv))
+    pin.updateFramePlacements(model, data)
+    placement = data.oMf[fid]
+    assert abs(pin.log3(placement.rotation)).max() > 0.1  # the sole is rotated, not aligned with the world
+    twist = pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
+    drift = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
+    move, turn = np.array([0.03, -0.02, 0.01]), np.array([0.05, -0.04, 0.08])  # world axes, small
+    reference = pin.SE3(pin.exp3(turn) @ placement.rotation, placement.translation + move)
+    kp, kd = 40.0, 9.0
+    towards = np.r_[move, turn]
+    pose = FrameTask(sole, PD(kp, kd), reference, name="pose")
+    orientation = FrameOrientationTask(sole, PD(kp, kd), reference.rotation)
+    stack = Stack(robot, dynamics=False)
+    for task in (pose, orientation):
+        stack.add(task)
+    np.testing.assert_allclose(pose.compute(state).target, kp * towards - kd * twist - drift, atol=1e-9)
+    np.testing.assert_allclose(orientation.compute(state).target, (kp * towards - kd * twist - drift)[3:], atol=1e-9)
+
+
 def test_bad_state_is_rejected(huron):
     state = ModelState(huron)
     q = huron.nominal_configuration()

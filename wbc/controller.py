@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .cop import cop_from_wrenches
 from .solvers import Solution
 from .state import ModelState
 
@@ -24,12 +25,14 @@ from .state import ModelState
 class FootReading:
     """One foot's ankle sensor: the ground's wrench on the foot (its own weight removed), in world
     axes, the torque about the sensor at ``position``; ``contact``: its normal force is above the
-    contact threshold."""
+    contact threshold; ``raw``: the six values the sensor gave, before the weight was removed
+    (None where there is no sensor), which :class:`wbc.sensor_monitor.SensorMonitor` checks."""
 
     position: np.ndarray
     force: np.ndarray
     torque: np.ndarray
     contact: bool
+    raw: np.ndarray | None = None
 
     @property
     def normal_force(self) -> float:
@@ -39,11 +42,25 @@ class FootReading:
 @dataclass
 class Measurement:
     """What the sensors say this control step: the CoP and the total normal force of the feet in
-    contact, and each foot's reading."""
+    contact, and each foot's reading; ``substituted``: the feet whose reading is a failed
+    sensor's last good one (:class:`wbc.sensor_monitor.SensorMonitor`)."""
 
     cop: np.ndarray
     normal_force: float
     feet: dict[str, FootReading]
+    substituted: tuple[str, ...] = ()
+
+    @classmethod
+    def from_feet(cls, feet: dict[str, FootReading], last_cop: np.ndarray,
+                  substituted: tuple[str, ...] = ()) -> "Measurement":
+        """The CoP and total normal force of the feet in contact; with none in contact (a bounce at
+        touchdown, or a fall) the normal force is 0 and the CoP ``last_cop``."""
+        touching = [f for f in feet.values() if f.contact]
+        if not touching:
+            return cls(np.array(last_cop, float), 0.0, feet, substituted)
+        cop = cop_from_wrenches([f.position for f in touching], [f.force for f in touching],
+                                [f.torque for f in touching])
+        return cls(cop, float(sum(f.force[2] for f in touching)), feet, substituted)
 
     def in_contact(self) -> list[str]:
         return [side for side, foot in self.feet.items() if foot.contact]

@@ -263,7 +263,7 @@ class StandingPushRecovery(Controller):
             self.lateral.set_reference(com)
         self._reference_set = True
 
-    def compensate(self, fz: float) -> None:
+    def compensate(self, fz: float, learn: bool = True) -> None:
         """Model-error compensation (``weight_estimate_hz`` > 0): the weight the feet carry, from the
         measured normal forces low-passed at that cut-off, against the model's m g; the difference,
         ΔW, is taken as a vertical force at the CoM that the model does not know of, and added to
@@ -275,7 +275,8 @@ class StandingPushRecovery(Controller):
         if self.weight_filter is None:
             return
         s = self.state
-        self.extra_weight = self.weight_filter(fz) - s.mass * GRAVITY
+        if learn:
+            self.extra_weight = self.weight_filter(fz) - s.mass * GRAVITY
         s.h += s.J_com[2] * self.extra_weight
 
     def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
@@ -346,10 +347,12 @@ class StandingPushRecovery(Controller):
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
         """Joint torques for state (q, v) and the measured CoP and total normal force."""
-        return self.compute(q, v, measurement.cop, measurement.normal_force)
+        return self.compute(q, v, measurement.cop, measurement.normal_force, not measurement.substituted)
 
-    def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float) -> tuple[np.ndarray, StepInfo]:
-        """Joint torques for state (q, v) and the measured CoP and total normal force."""
+    def compute(self, q: np.ndarray, v: np.ndarray, cop: np.ndarray, fz: float,
+                sensors_ok: bool = True) -> tuple[np.ndarray, StepInfo]:
+        """Joint torques for state (q, v) and the measured CoP and total normal force; with
+        ``sensors_ok`` False (a failed sensor bridged) the weight estimate holds its value."""
         s = self.state.update(q, v)
         if not self._reference_set:
             self.set_com_reference(s.com.copy())
@@ -358,7 +361,7 @@ class StandingPushRecovery(Controller):
             p = self.posture
             p.set_reference(s.q[p.q_idx], self.recovery.velocity(s)[p.v_idx])
         fz_filtered = self.fz_filter(fz)
-        self.compensate(fz)
+        self.compensate(fz, sensors_ok)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
         com_acc = float(self.linear.com_acceleration(s)[0])
         h_y = self.angular_target(cop_x, fz_filtered, com_acc)

@@ -1,8 +1,9 @@
 """Stepping push recovery (thesis Ch. 7): when and where to step, the Bezier CoM and Gaussian swing
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
-Status: on Talos legs it steps and stands at 125, 150 and 200 N forward (standing alone falls at
-109 N; it falls at 175 N); on the bent-knee HURON at 125–150 N forward and 100–125 N backward
+Status: on Talos legs it steps and stands at 125 N forward, and to 200 N with the swing leg by
+inverse kinematics (standing alone falls at 109 N; its stance sole rocks and spins in single
+support); on the bent-knee HURON at 125–150 N forward and 100–125 N backward
 (standing alone: 138 N and 77 N); it falls at larger pushes and after a second push during the
 swing; sideways it does not step (no step captures there) and survives what the standing
 controller does. The README's table has the
@@ -273,7 +274,7 @@ class Standing(Phase):
         self.since = t
 
     def run(self, ctrl, t, q, v, m):
-        tau, info = self.controller.compute(q, v, m.cop, m.normal_force)
+        tau, info = self.controller.compute(q, v, m.cop, m.normal_force, not m.substituted)
         state = self.controller.state
         # the support the standing controller stands on (a foot bouncing off the ground under a hard
         # push is no reason to wait)

@@ -22,7 +22,7 @@ from robots import Robot
 from robots.urdf_tools import strip_massless_fixed_links
 
 from ..controller import FootReading, Measurement
-from ..cop import cop_from_wrenches, ground_wrench
+from ..cop import ground_wrench
 from ..errors import ParameterError, StateError
 from .bridge import from_pinocchio, quaternion_matrix
 from .faults import Faults
@@ -372,14 +372,11 @@ class PybulletSim:
         for side, reading in sensors.items():
             mass, com = inertia[side]
             force, torque = ground_wrench(reading.position, reading.force, reading.torque, mass, com, GRAVITY)
-            feet[side] = FootReading(reading.position, force, torque, bool(force[2] > contact_threshold))
-        touching = [f for f in feet.values() if f.contact]
-        if not touching:
-            return Measurement(self._last_cop.copy(), 0.0, feet)
-        cop = cop_from_wrenches([f.position for f in touching], [f.force for f in touching],
-                                [f.torque for f in touching])
-        self._last_cop = cop
-        return Measurement(cop, float(sum(f.force[2] for f in touching)), feet)
+            feet[side] = FootReading(reading.position, force, torque, bool(force[2] > contact_threshold),
+                                     raw=np.r_[reading.force, reading.torque])
+        measurement = Measurement.from_feet(feet, self._last_cop)
+        self._last_cop = measurement.cop
+        return measurement
 
     def measure(self) -> tuple[np.ndarray, float]:
         """CoP and total normal force from the ankle F/T sensors of the feet in contact; raises
