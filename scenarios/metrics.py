@@ -3,7 +3,9 @@ along y, with the suffix ``_y``):
 
 * ``cop_peak_m`` / ``com_peak_m``: largest |CoP_x − ankle_x| / |CoM_x − ankle_x|,
   ankle_x being the mean ankle-axis x at start (the thesis measures both from
-  the ankle; its forward CoP limit is 0.18 m). CoP from the ankle F/T sensors.
+  the ankle; its forward CoP limit is 0.18 m). CoP from the ankle F/T sensors, over
+  the samples where the feet carry at least a quarter of the run's median normal
+  force (``cop_unloaded_steps`` counts the others: a bouncing foot's CoP is no CoP).
 * baseline: mean CoM_x and CoP_x over the 0.2 s before the first push.
 * ``recovery_time_s``: from the onset of the last push to the first instant
   after which |CoM_x − baseline| ≤ 2 mm and |CoP_x − baseline| ≤ 5 mm hold
@@ -99,9 +101,11 @@ EDGE_BAND = 0.002
 SETTLE = 0.1  # s: the first samples, before the contacts have settled, are left out
 
 
+LOADED = 0.25  # the fraction of the median normal force below which a sample's CoP is left out
+
 RESULT_KEYS = ("cop_peak_m", "com_peak_m", "recovery_time_s", "steady_state_cop_error_m", "steady_state_com_error_m",
                "cop_peak_y_m", "com_peak_y_m", "recovery_time_y_s", "steady_state_cop_error_y_m",
-               "steady_state_com_error_y_m", "cop_excursion_m", "com_excursion_m")
+               "steady_state_com_error_y_m", "cop_excursion_m", "com_excursion_m", "cop_unloaded_steps")
 
 
 def _per_axis(log: dict, t: np.ndarray, first: float, onset: float, tail: np.ndarray) -> dict:
@@ -110,21 +114,34 @@ def _per_axis(log: dict, t: np.ndarray, first: float, onset: float, tail: np.nda
     out = {}
     ankle = float(log["ankle_x"])
     base = {}
+    loaded = _loaded(log)
     for k, axis in enumerate("xy"):
         com, cop = log["com"][:, k], log["cop"][:, k]
         com0, cop0 = _baseline(t, com, first), _baseline(t, cop, first)
         base[axis] = (com0, cop0)
         origin_com, origin_cop = (ankle, ankle) if axis == "x" else (com0, cop0)
         suffix = "_m" if axis == "x" else "_y_m"
-        out["cop_peak" + suffix] = float(np.max(np.abs(cop - origin_cop)))
+        out["cop_peak" + suffix] = float(np.max(np.abs(cop[loaded] - origin_cop)))
         out["com_peak" + suffix] = float(np.max(np.abs(com - origin_com)))
         out["recovery_time_s" if axis == "x" else "recovery_time_y_s"] = recovery_time(t, com, cop, com0, cop0, onset)
         out["steady_state_cop_error" + suffix] = float(np.mean(np.abs(cop[tail] - cop0)))
         out["steady_state_com_error" + suffix] = float(np.mean(np.abs(com[tail] - com0)))
-    for name, index in (("cop", 1), ("com", 0)):
-        xy = log[name][:, :2] - [base["x"][index], base["y"][index]]
+    for name, index, rows in (("cop", 1, loaded), ("com", 0, slice(None))):
+        xy = log[name][rows, :2] - [base["x"][index], base["y"][index]]
         out[f"{name}_excursion_m"] = float(np.max(np.linalg.norm(xy, axis=1)))
+    out["cop_unloaded_steps"] = int(np.sum(~loaded))
     return out
+
+
+def _loaded(log: dict) -> np.ndarray:
+    """The samples whose CoP means something: the feet carry at least ``LOADED`` of the run's
+    median normal force (a CoP from 36 N on a 48 kg robot, a foot bouncing, read 0.25 m ahead
+    of the ankle on Talos legs). All of them where the log has no per-foot forces."""
+    if "foot_fz" not in log or not log["foot_fz"].size:
+        return np.ones(log["t"].size, bool)
+    total = log["foot_fz"].sum(axis=1)
+    loaded = total >= LOADED * np.median(total)
+    return loaded if loaded.any() else np.ones(total.size, bool)
 
 
 def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | None, wall: float,

@@ -84,3 +84,12 @@ def test_maxpush_writes_the_bracket_and_its_trials(tmp_path, capsys):
     assert report["survived_n"] == 40.0 and report["fell_n"] == 400.0
     assert report["trials"] == [{"force_n": 40.0, "fell": False}, {"force_n": 400.0, "fell": True}]
     assert "largest push survived: 40.0 N (falls at 400.0 N)" in capsys.readouterr().out
+
+
+def test_demo_balances_the_model_and_prints_its_figures(capsys):
+    assert main(["demo", "--duration", "0.3", "--solver", "cascade"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["steps"] == 300 and result["solver"] == "cascade"
+    assert result["worst_hard_constraint_violation"] < 1e-6
+    assert abs(result["mean_normal_force_n"] - result["weight_n"]) < 0.05 * result["weight_n"]
+    assert result["max_com_error_m"] < 0.035  # the reference steps 3 cm forward at the start

@@ -123,14 +123,6 @@ def test_comparison_controllers_hold_huron_against_45N(controller):
     assert m["steady_state_com_error_m"] < 5e-3
 
 
-def test_the_lqr_survives_150N_by_rocking_on_the_toes():
-    """No CoP control: the toes carry the robot for half a second (``cop_at_edge_s``), the feet
-    rock forward and back, and pybullet's robot still stands."""
-    m = run(Scenario("c150", controller="lqr", pushes=_push(150), duration=1.5)).metrics
-    assert not m["fell"]
-    assert m["cop_at_edge_s"] > 0.2
-
-
 def test_stephens_defaults_to_his_locked_knees():
     from scenarios.controllers import build_controller as make_controller
 

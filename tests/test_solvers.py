@@ -9,7 +9,7 @@ from conftest import random_state
 from tasks import (AsConstraint, ComTask, ForceRegularizationTask, FramePositionTask, PlanarContact, PointContact, PostureTask,
                    TorqueLimits, TorqueRegularizationTask)
 from wbc import PD, HierarchicalQP, InfeasibleError, ModelState, NullspaceSolver, Stack, WeightedQP
-from wbc.errors import FormulationError
+from wbc.errors import FormulationError, ParameterError
 from wbc.solvers.qp import DaqpBackend, ProxQPWorkspace, QpsolversBackend, QuadprogBackend, sense_vector
 
 MU = 0.9
@@ -401,3 +401,35 @@ def test_proxqp_warm_start_never_misreports_infeasibility(huron_bent, rng):
         assert problem.max_violation(a.x) < 1e-4
         assert a.residuals()["com"] <= 1.05 * b.residuals()["com"] + 1e-6
     assert proxqp._level(0).cold_retries > 0  # the misreport happened and was handled
+
+
+def test_the_qpsolvers_back_end_gives_the_native_solution(huron_bent):
+    """The same weighted problem through qpsolvers (a fresh problem each call) and through the
+    persistent DAQP workspace: the same optimum, and the physics holds for both."""
+    stack, state, contacts = standing_stack(huron_bent)
+    native = WeightedQP(regularization=1e-6).solve(stack.build(state))
+    through = WeightedQP(backend="qpsolvers:quadprog", regularization=1e-6).solve(stack.build(state))
+    assert through.status == ["solved"]
+    check_physics(huron_bent, state, contacts, through)
+    np.testing.assert_allclose(through.x, native.x, atol=1e-5 * (1 + np.abs(native.x).max()))
+    with pytest.raises(ParameterError, match="not installed"):
+        WeightedQP(backend="qpsolvers:nosuch").solve(stack.build(state))
+
+
+def test_the_weighted_qp_ignores_priorities_the_cascade_keeps(huron_bent):
+    """Two conflicting tasks: the weighted QP returns the same trade-off whichever priorities they
+    carry; the cascade meets the first fully whichever weights they carry."""
+    def solve(solver, priorities, weights):
+        stack, state, _ = standing_stack(huron_bent, solver_tasks=False)
+        com = stack.add(ComTask(PD(50.0), state.com + np.array([0.03, 0.0, 0.0]), axes="x"), priorities[0],
+                        weight=weights[0])
+        stack.add(PostureTask(PD(50.0), state.q[7:]), priorities[1], weight=weights[1])  # holds the joints still
+        solution = solver.solve(stack.build(state))
+        return solution, solution.residuals()[com.name]
+
+    flat, flat_residual = solve(WeightedQP(), (1, 1), (1.0, 1.0))
+    ranked, ranked_residual = solve(WeightedQP(), (1, 2), (1.0, 1.0))
+    np.testing.assert_allclose(ranked.x, flat.x, atol=1e-8)
+    assert flat_residual > 0.1  # a trade-off: the CoM task is not met
+    strict, strict_residual = solve(HierarchicalQP(), (1, 2), (1.0, 1e3))
+    assert strict_residual < 1e-4 * 50.0 * 0.03 < flat_residual  # met but for the regularisation ε

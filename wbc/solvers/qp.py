@@ -234,7 +234,10 @@ class QpsolversBackend:
 
 def make_backend(name: str, eps_abs: float = 1e-9):
     """``"daqp"`` (persistent, warm-started), ``"proxqp"`` (persistent, warm-started),
-    ``"quadprog"`` or any qpsolvers solver name."""
+    ``"quadprog"`` or any qpsolvers solver name; ``"qpsolvers:NAME"`` goes through qpsolvers
+    even for a solver with a back end of its own here (to compare the two)."""
+    if name.startswith("qpsolvers:"):
+        return QpsolversBackend(name.split(":", 1)[1])
     if name == "daqp":
         return DaqpBackend()
     if name == "proxqp":

@@ -1,0 +1,52 @@
+"""The README's Ch. 5 figures, regression-tested (issue 13, item 5): each within 10 % of what the
+README prints, so that a change that moves one by more fails here before the README lies. The
+runs are deterministic (pybullet and the solvers, on one machine); the 10 % is room for another
+machine's floating point, not for noise."""
+
+import pytest
+
+from scenarios import Push, Scenario, run
+from scenarios.thesis import get
+
+REL = 0.10
+
+# scenario, robot, the README's figures (metrics key: value); peak torques of the left ankle
+# pitch / knee / hip pitch where the README gives them
+FIGURES = [
+    ("thesis-80N-approach2", "huron", {"cop_peak_m": 0.112, "com_peak_m": 0.034, "recovery_time_s": 1.63,
+                                       "l_ankle_pitch": 16.6, "l_knee": 17.1, "l_hip_pitch": 3.7}),
+    ("thesis-80N-approach1", "huron", {"cop_peak_m": 0.133, "recovery_time_s": 1.83,
+                                       "l_ankle_pitch": 22.1, "l_knee": 18.3, "l_hip_pitch": 3.5}),
+    ("thesis-80N-0.2m", "huron", {"cop_peak_m": 0.138, "com_peak_m": 0.032, "recovery_time_s": 1.72}),
+    ("thesis-two-60N", "huron", {"cop_peak_m": 0.086}),
+    ("thesis-45N", "huron", {"cop_peak_m": 0.063}),
+    ("thesis-75N", "huron", {"cop_peak_m": 0.104}),
+    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.095, "recovery_time_s": 2.99}),
+]
+
+
+@pytest.mark.parametrize("name, robot, figures", FIGURES, ids=[f"{n}-{r}" for n, r, _ in FIGURES])
+def test_the_readme_figures_hold_to_10_percent(name, robot, figures):
+    m = run(get(name).with_options(robot=robot)).metrics
+    assert not m["fell"], m["fall_reason"]
+    for key, expected in figures.items():
+        value = m["peak_torque_nm"][key] if key in m["peak_torque_nm"] else m[key]
+        assert value == pytest.approx(expected, rel=REL), f"{name} on {robot}: {key} {value:.4g}, README {expected}"
+    assert m["steady_state_com_error_m"] < 1e-3  # README: 0.1-0.5 mm
+    assert m["cop_at_edge_s"] == 0.0  # the feet stay flat
+
+
+def test_quiet_standing_holds_the_com_to_a_fraction_of_a_millimetre():
+    m = run(get("quiet-standing")).metrics
+    assert not m["fell"]
+    assert m["steady_state_com_error_m"] < 0.2e-3  # README: 0.1 mm
+    assert m["com_excursion_m"] < 0.5e-3 and m["chattering_index"] < 0.05
+
+
+def test_the_lqr_rocks_on_its_toes_for_half_a_second_at_150N():
+    """No CoP control: the toes carry the robot for half a second, the feet rock forward and
+    back, and pybullet's robot still stands."""
+    m = run(Scenario("c150", controller="lqr", pushes=(Push((150.0, 0.0, 0.0), 0.3, 0.1, height=0.1),),
+                     duration=1.5)).metrics
+    assert not m["fell"]
+    assert m["cop_at_edge_s"] == pytest.approx(0.49, rel=REL)  # README: 0.49 s on the toe edge
