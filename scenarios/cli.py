@@ -45,6 +45,33 @@ def _demo(args) -> int:
     return 0
 
 
+def _soak(args) -> int:
+    from .outputs import run_folder
+    from .soak import RECOVERED_M, run_soak, soak_report, soak_scenario
+
+    scenario = soak_scenario(args.duration, args.seed, args.fraction, args.robot)
+    folder = run_folder(args.out, scenario.name, scenario.robot)
+    print(f"soak on {scenario.robot}: {scenario.description}, {args.duration:.0f} s; log streamed to "
+          f"{folder}/log/", flush=True)
+    result, memory = run_soak(scenario, os.path.join(folder, "log"))
+    report = soak_report(result, memory)
+    with open(os.path.join(folder, "soak.json"), "w") as f:
+        json.dump(report, f, indent=2)
+    status = f"FELL ({report['fall_reason']})" if report["fell"] else "stood"
+    print(f"  {status}; {report['recovered']} of {report['pushes']} pushes recovered (CoM within "
+          f"{RECOVERED_M * 1e3:.0f} mm of its reference before the next), slowest {_number(report['recovery_s_max'], '.2f')} s, "
+          f"largest CoM error just before a push {_number(report['com_error_before_next_mm_max'], '.2f')} mm")
+    creep = ", ".join(f"{c:.2f}" for c in report["sole_creep_mm"])
+    yaw = ", ".join(f"{y:+.2f}" for y in report["sole_yaw_deg"])
+    print(f"  soles crept {creep} mm and turned {yaw} deg over the run")
+    growth = report["own_memory_growth_mb"]
+    print(f"  memory: log {report['log_mb']:.1f} MB on disk, the process's own "
+          f"{report['own_memory_mb'][-1][1]:.1f} MB at the end, growth {_number(growth, '.2f')} MB along the run; "
+          f"wall {report['wall_seconds']:.0f} s")
+    print(f"  {folder}/soak.json")
+    return 1 if report["fell"] else 0
+
+
 def _list(args) -> int:
     from .thesis import SCENARIOS
 
@@ -278,6 +305,14 @@ def build_parser() -> argparse.ArgumentParser:
     maxpush.add_argument("--settle", type=float, default=2.0, help="simulated seconds after the push [s]")
     maxpush.add_argument("--out", default="out")
     maxpush.set_defaults(func=_maxpush)
+    soak = sub.add_parser("soak", help="a long run of random pushes: falls, recoveries, foot creep, memory")
+    soak.add_argument("--duration", type=float, default=60.0, help="simulated seconds (default 60)")
+    soak.add_argument("--seed", type=int, default=0, help="the pushes' seed")
+    soak.add_argument("--fraction", type=float, default=0.7,
+                      help="the pushes' largest magnitude, as a fraction of the standing maximum in their direction")
+    soak.add_argument("--robot", default="huron", help="a robot whose standing maxima are measured (huron)")
+    soak.add_argument("--out", default="out", help="output directory")
+    soak.set_defaults(func=_soak)
     demo = sub.add_parser("demo", help="standing-balance demo on the model (no simulator)")
     demo.add_argument("--robot", default="huron", choices=["huron", "talos_legs"])
     demo.add_argument("--duration", type=float, default=2.0)

@@ -24,6 +24,7 @@ from wbc.viewer import Frame
 
 from .controllers import CONTROLLERS, LqrGains, StandingGains, SteppingGains, build_controller
 from .metrics import compute_metrics
+from .run_log import RunLog
 
 FALL_CHECK_PERIOD = 0.01  # s
 AIRBORNE_LIMIT = 0.05  # s without a foot on the ground count as a fall (a bounce at touchdown does not)
@@ -124,13 +125,15 @@ class RunResult:
     joint_names: list[str]
 
 
-def run(scenario: Scenario, viewer=None) -> RunResult:
+def run(scenario: Scenario, viewer=None, on_step=None, log_dir: str | None = None) -> RunResult:
     """Simulate a scenario at 1 kHz; stops early when the robot falls.
 
     3D robots run in pybullet; the sagittal model (``robot="huron_sagittal"``)
     runs on its own dynamics (:class:`~wbc.sim.PlanarSim`). ``viewer``, if
     given, is a :class:`~wbc.viewer.MeshcatViewer` of the same robot: it is
-    shown a frame whenever one is due at its display rate.
+    shown a frame whenever one is due at its display rate. ``on_step``, if given, is called
+    with the time after every control step (a progress bar, a memory probe). With ``log_dir``
+    the log streams to memory-mapped ``.npy`` files there (:mod:`.run_log`) instead of memory.
     """
     robot = (robots.load(scenario.robot) if isinstance(scenario.robot, str)
              else robots.load_robot(scenario.robot, with_geometry=viewer is not None))
@@ -141,11 +144,11 @@ def run(scenario: Scenario, viewer=None) -> RunResult:
         if any(scenario.ft_noise):
             raise ParameterError(f"{robot.name} has no force/torque sensors to add noise to (its CoP is the "
                                  "simulated ground reaction)")
-        return _simulate(scenario, robot, PlanarSim(robot, dt), dt, viewer)
+        return _simulate(scenario, robot, PlanarSim(robot, dt), dt, viewer, on_step, log_dir)
     sim = PybulletSim(robot, dt=dt, mu=scenario.mu, ft_noise=scenario.ft_noise, seed=scenario.faults.seed,
                       faults=scenario.faults)
     try:
-        return _simulate(scenario, robot, sim, dt, viewer)
+        return _simulate(scenario, robot, sim, dt, viewer, on_step, log_dir)
     finally:
         sim.close()
 
@@ -186,7 +189,7 @@ def _ankle_x(robot, state, q0) -> float:
     return float(np.mean([state.frame(f.sole_frame).position[0] for f in robot.feet.values()]))
 
 
-def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
+def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_dir) -> RunResult:
     sim.check_pushes(scenario.pushes)
     q0 = robot.nominal_configuration()
     sim.reset(q0)
@@ -201,12 +204,12 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
     names = ("t", "com", "com_velocity", "com_reference", "cop", "cop_contacts", "tau", "q", "foot_fz",
              "foot_contact", "soles", "sole_corners", "push", "violation", "qp_ok", "qp_partial",
              "time_us", "sensor_substituted") + tuple(controller.log_names)
-    log = {k: [] for k in names}
     soles = [robot.frame_id(foot.sole_frame) for foot in robot.feet.values()]
     corners = [[robot.frame_id(c) for c in robot.corner_frames(side)] for side in robot.feet] if robot.floating_base else []
     fell, reason = False, None
     wall = time.perf_counter()
     hold = scenario.control_steps(dt)
+    log = RunLog(names, -(-steps // hold), log_dir)  # one row per control step, allocated once
     tau = np.zeros(robot.na)  # replaced at step 0, the first control step
     check_every = max(1, int(round(FALL_CHECK_PERIOD / (hold * dt))))
     airborne = 0.0
@@ -268,6 +271,8 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
         log["qp_partial"].append(float(solution is not None and solution.unsolved_priority is not None))
         log["time_us"].append((1e6 * (t1 - t0), 1e6 * (t2 - t1), 1e6 * solution.solve_time if solution else 0.0,
                                1e6 * (t3 - t2)))
+        if on_step is not None:
+            on_step(t)
         if viewer is not None and viewer.due(t):
             in_contact = measurement.in_contact() if robot.floating_base else []
             viewer.show(t, _frame(controller, sim, scenario, q, cop, t, info, in_contact))
@@ -277,7 +282,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer) -> RunResult:
                 fell = True
                 break
     wall = time.perf_counter() - wall
-    arrays = {k: np.asarray(v, dtype=float) for k, v in log.items()}
+    arrays = log.arrays()
     arrays["ankle_x"] = np.array(ankle_x)
     corners_x = robot.sole_corners(q0)[:, 0]
     arrays["sole_x"] = np.array([corners_x.min(), corners_x.max()])

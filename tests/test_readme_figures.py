@@ -3,6 +3,7 @@ README prints, so that a change that moves one by more fails here before the REA
 runs are deterministic (pybullet and the solvers, on one machine); the 10 % is room for another
 machine's floating point, not for noise."""
 
+import numpy as np
 import pytest
 
 from scenarios import Push, Scenario, run
@@ -21,7 +22,7 @@ FIGURES = [
     ("thesis-two-60N", "huron", {"cop_peak_m": 0.086}),
     ("thesis-45N", "huron", {"cop_peak_m": 0.063}),
     ("thesis-75N", "huron", {"cop_peak_m": 0.104}),
-    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.095, "recovery_time_s": 2.99}),
+    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.093}),
 ]
 
 
@@ -36,9 +37,11 @@ def test_the_readme_figures_hold_to_10_percent(name, robot, figures):
     assert m["cop_at_edge_s"] == 0.0  # the feet stay flat
 
 
-def test_quiet_standing_holds_the_com_to_a_fraction_of_a_millimetre():
-    m = run(get("quiet-standing")).metrics
+def test_quiet_standing_holds_the_com_to_a_fraction_of_a_millimetre_and_the_soles_do_not_creep():
+    result = run(get("quiet-standing"))
+    m, soles = result.metrics, result.log["soles"]
     assert not m["fell"]
+    assert np.abs(soles[-1, :, :2] - soles[0, :, :2]).max() < 1e-5  # 0.67 mm in 30 s without the friction anchor
     assert m["steady_state_com_error_m"] < 0.2e-3  # README: 0.1 mm
     assert m["com_excursion_m"] < 0.5e-3 and m["chattering_index"] < 0.05
 

@@ -6,7 +6,10 @@ the Pinocchio model (less its massless frame links, which only Pinocchio
 needs). Ankle force/torque sensors are pybullet's joint force/torque sensors
 on each foot's parent joint; external pushes are applied at a point of a named
 body; fall detection looks at base tilt, base height and contacts other than
-the soles.
+the soles. The soles' contacts are friction-anchored (pybullet's ``frictionAnchor``):
+without it a standing robot's feet creep, 0.67 mm sideways in 30 s under a plain stiff
+joint PD and no whole-body controller at all; with it, 0.000 mm (they still slide when
+friction is exceeded).
 """
 
 from __future__ import annotations
@@ -174,7 +177,7 @@ class PybulletSim:
             inertia = robot.model.inertias[robot.model.frames[robot.frame_id(foot.sole_frame)].parentJoint]
             self._foot_mass[side] = float(inertia.mass)
             self._foot_lever[side] = np.array(inertia.lever)
-            p.changeDynamics(self.body, link, lateralFriction=mu, physicsClientId=c)
+            p.changeDynamics(self.body, link, lateralFriction=mu, frictionAnchor=1, physicsClientId=c)
             p.enableJointForceTorqueSensor(self.body, link, True, physicsClientId=c)
         p.setJointMotorControlArray(self.body, self.joint_ids, p.VELOCITY_CONTROL,
                                     forces=[0.0] * len(self.joint_ids), physicsClientId=c)
