@@ -60,6 +60,7 @@ from .static_torque import StaticTorqueDescent
 GRAVITY = 9.81  # [m/s²]
 
 APPROACHES = (1, 2)
+LATERAL_LAWS = ("pd", "capture")
 REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
 LINEAR_LAWS = ("sliding_mode", "damping")
 TRUNK_FEEDBACK = ("pitch_pd", "posture_momentum")
@@ -94,7 +95,10 @@ class StandingGains:
     :class:`wbc.feedback.VariablePower`; zero gives the thesis's laws alone);
     weight_estimate_hz [Hz], model-error compensation (zero: none, the thesis's): the cut-off of
     the low-pass on the measured weight whose difference from the model's is compensated (see
-    :meth:`StandingPushRecovery.compensate`).
+    :meth:`StandingPushRecovery.compensate`); lateral, the lateral CoM law: ``"pd"`` (lateral_kp,
+    at the posture's level) or ``"capture"`` (L̇_y on top from the lateral capture point, gain
+    capture_gain [-], the CoP kept lateral_margin [m] inside the feet; see
+    :meth:`StandingPushRecovery._lateral_capture`).
     """
 
     linear: str = "sliding_mode"
@@ -128,6 +132,9 @@ class StandingGains:
     reflex_on: float = 0.05
     reflex_off: float = 0.01
     weight_estimate_hz: float = 0.0
+    lateral: str = "pd"
+    capture_gain: float = 1.0
+    lateral_margin: float = 0.02
 
     def __post_init__(self) -> None:
         if self.reaching not in REACHING_LAWS:
@@ -138,6 +145,8 @@ class StandingGains:
             raise ParameterError(f"trunk must be one of {TRUNK_FEEDBACK}, got {self.trunk!r}")
         if self.posture not in POSTURE_LAWS:
             raise ParameterError(f"posture must be one of {POSTURE_LAWS}, got {self.posture!r}")
+        if self.lateral not in LATERAL_LAWS:
+            raise ParameterError(f"lateral must be one of {LATERAL_LAWS}, got {self.lateral!r}")
         if not (math.isfinite(self.weight_estimate_hz) and self.weight_estimate_hz >= 0):
             raise ParameterError(f"weight_estimate_hz must be a cut-off >= 0 [Hz] (0: off), got {self.weight_estimate_hz!r}")
         if not 0 <= self.reflex_off <= self.reflex_on:
@@ -232,9 +241,14 @@ class StandingPushRecovery(Controller):
         self.posture = stack.add(PostureTask(posture_law, self.home, name="posture"), priority=2)
         self.reflex = True  # the momentum level is in the stack (Abdallah–Goswami switches it by phase)
         self.lateral = None
-        if robot.floating_base:  # the components the planar model does not have
+        self.lateral_cop = float("nan")  # the lateral CoP the capture-point law asks for (lateral="capture")
+        if robot.floating_base and g.lateral == "capture":
+            self.lateral = stack.add(LinearMomentumTask(PD(0.0, 0.0), np.zeros(3), axes="y", name="L_y"), priority=1)
+            self._corners = [robot.frame_id(c) for side in robot.feet for c in robot.corner_frames(side)]
+        elif robot.floating_base:  # the components the planar model does not have
             self.lateral = stack.add(ComTask(PD(g.lateral_kp), np.zeros(3), axes="y", name="com_y"), priority=2,
                                      weight=g.secondary_weight)
+        if robot.floating_base:
             stack.add(AngularMomentumTask(axes="xz", damping=g.spin_damping, name="H_xz"), priority=2,
                       weight=g.secondary_weight)
         for contact in contacts:  # spread the forces, at the posture's level (a level of its own costs a QP)
@@ -271,13 +285,31 @@ class StandingPushRecovery(Controller):
         off by one factor this is exact (gravity's generalised force is J_cᵀ m g); for one heavy
         link it is the nearest force at the CoM. A departure from the thesis, whose controller
         computes its torques for the model's masses: with every mass 10 % heavier the robot sags
-        and its CoM wanders (4.3 mm from where it stood, 3 s after an 80 N push)."""
+        and its CoM wanders (4.1 mm from where it stood, 3 s after an 80 N push)."""
         if self.weight_filter is None:
             return
         s = self.state
         if learn:
             self.extra_weight = self.weight_filter(fz) - s.mass * GRAVITY
         s.h += s.J_com[2] * self.extra_weight
+
+    def _lateral_capture(self) -> None:
+        """``lateral="capture"``: L̇_y on top, from the linear inverted pendulum. The lateral capture
+        point ξ = c_y + ċ_y/ω (Eq. 61 in y) is driven to the CoM reference as ξ̇ = −k (ξ − c_ref)
+        by the CoP p = ξ + (k/ω)(ξ − c_ref), clipped to the feet's lateral extent less
+        ``lateral_margin`` (so that the far foot keeps a share of the weight), and the CoM is given
+        c̈_y = ω² (c_y − p). A departure from the thesis, whose planar model has no y: the default
+        (``"pd"``) regulates the lateral CoM at the posture's level, and a 60 N sideways push takes
+        the CoP to the outer sole edge and unloads the far foot."""
+        g, s = self.gains, self.state
+        c, dc = s.com, s.com_velocity
+        omega = math.sqrt(GRAVITY / c[2])
+        xi = c[1] + dc[1] / omega
+        cop = xi + g.capture_gain / omega * (xi - self.linear.position[1])
+        ys = [s.frame_placement(fid).translation[1] for fid in self._corners]
+        low, high = min(ys) + g.lateral_margin, max(ys) - g.lateral_margin
+        self.lateral_cop = cop = min(max(cop, low), high)
+        self.lateral.set_reference(c, dc, np.array([0.0, omega**2 * (c[1] - cop), 0.0]))
 
     def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
         """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus trunk feedback.
@@ -362,6 +394,8 @@ class StandingPushRecovery(Controller):
             p.set_reference(s.q[p.q_idx], self.recovery.velocity(s)[p.v_idx])
         fz_filtered = self.fz_filter(fz)
         self.compensate(fz, sensors_ok)
+        if self.gains.lateral == "capture" and self.robot.floating_base:
+            self._lateral_capture()
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
         com_acc = float(self.linear.com_acceleration(s)[0])
         h_y = self.angular_target(cop_x, fz_filtered, com_acc)
