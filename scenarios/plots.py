@@ -85,24 +85,29 @@ def write_plots(log: dict, joint_names, out_dir: str, title: str) -> list[str]:
     t = log["t"]
     joints = _sagittal_joints(joint_names)
     ankle = float(log["ankle_x"])
+    com0 = log["com"][0]
     figures = {
-        "torques.png": ("joint torque [N m]", [(log["tau"][:, i], name) for i, name in joints]),
-        "joint_angles.png": ("joint angle [rad]", [(log["q"][:, i], name) for i, name in joints]),
-        "cop.png": ("CoP x from the ankle [m]", [(log["cop"][:, 0] - ankle, "CoP (F/T sensors)"),
-                                                 (log["cop_contacts"][:, 0] - ankle, "CoP (contact points)")]),
-        "com.png": ("CoM x from the ankle [m]", [(log["com"][:, 0] - ankle, "CoM")]),
+        "torques.png": [("joint torque [N m]", [(log["tau"][:, i], name) for i, name in joints])],
+        "joint_angles.png": [("joint angle [rad]", [(log["q"][:, i], name) for i, name in joints])],
+        "cop.png": [("CoP x from the ankle [m]", [(log["cop"][:, 0] - ankle, "CoP (F/T sensors)"),
+                                                  (log["cop_contacts"][:, 0] - ankle, "CoP (contact points)")]),
+                    ("CoP y from the start [m]", [(log["cop"][:, 1] - log["cop"][0, 1], "CoP (F/T sensors)"),
+                                                  (log["cop_contacts"][:, 1] - log["cop"][0, 1], "CoP (contact points)")])],
+        "com.png": [("CoM x from the ankle [m]", [(log["com"][:, 0] - ankle, "CoM")]),
+                    ("CoM y from the start [m]", [(log["com"][:, 1] - com0[1], "CoM")])],
     }
     paths = []
-    for filename, (label, series) in figures.items():
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        for values, name in series:
-            ax.plot(t, values, label=name, lw=1.2)
-        _shade(ax, t, log["push"])
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(label)
-        ax.set_title(title, fontsize=9)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+    for filename, panels in figures.items():
+        fig, axes = plt.subplots(len(panels), 1, figsize=(7, 3.5 * len(panels)), sharex=True, squeeze=False)
+        for ax, (label, series) in zip(axes[:, 0], panels):
+            for values, name in series:
+                ax.plot(t, values, label=name, lw=1.2)
+            _shade(ax, t, log["push"])
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+        axes[-1, 0].set_xlabel("time [s]")
+        axes[0, 0].set_title(title, fontsize=9)
         fig.tight_layout()
         path = os.path.join(out_dir, filename)
         fig.savefig(path, dpi=110)
