@@ -3,6 +3,7 @@ import pinocchio as pin
 import pytest
 
 import robots
+from wbc.testing import random_states
 
 
 @pytest.fixture(scope="session")
@@ -28,10 +29,6 @@ def rng():
 
 
 def random_state(robot, rng, v_scale=0.5):
-    """A random configuration within joint limits and a random velocity."""
-    model = robot.model
-    lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -1.0)
-    hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, 1.0)
-    q = pin.randomConfiguration(model, np.maximum(lo, -2.0), np.minimum(hi, 2.0))
-    v = v_scale * rng.standard_normal(model.nv)
-    return q, v
+    """A random configuration within joint limits and a random velocity (the kit's
+    :func:`wbc.testing.random_states`, seeded from ``rng``)."""
+    return random_states(robot, 1, seed=int(rng.integers(2**31)), v_scale=v_scale)[0]

@@ -6,7 +6,8 @@ import pinocchio as pin
 import pytest
 
 from conftest import random_state
-from test_solvers import MU, check_physics, corners_can_produce
+from test_solvers import MU
+from wbc.testing import check_solution, corners_can_produce
 from tasks import (ComTask, ForceRegularizationTask, PlanarContact, PointContact, PostureTask, TorqueLimits,
                    WrenchCone)
 from tasks.wrench_cone import corner_distribution, corner_generator
@@ -95,8 +96,8 @@ def test_wrench_formulation_equals_corner_formulation(huron_bent, rng):
             forces = [y.force(p.name) for p in points[4 * k : 4 * k + 4]]
             total = corner_generator(sole.corners) @ np.concatenate(forces)
             assert np.allclose(x.force(sole.name), total, atol=1e-4 * (1 + np.abs(total).max()))
-        check_physics(robot, state, soles, x)
-        check_physics(robot, state, points, y)
+        check_solution(x)
+        check_solution(y)
 
 
 def _standing(robot, state, solver_tasks=True):
@@ -128,11 +129,11 @@ def test_a_removed_contact_takes_its_force_and_rows_with_it(huron_bent):
     assert "f:left" not in problem.layout and not any("left" in name for name in problem.hard.names)
     assert list(problem.contacts) == ["right"]
     one = solver.solve(problem)
-    check_physics(robot, state, [right], one)
+    check_solution(one)
     stack.add_contact(left)
     stack.add(ForceRegularizationTask("left"), priority=2, weight=1e-4)
     again = solver.solve(stack.build(state))
-    check_physics(robot, state, [left, right], again)
+    check_solution(again)
     assert np.allclose(again.tau, both.tau, atol=1e-6)
 
 
@@ -205,7 +206,7 @@ def test_a_demand_beyond_friction_saturates_the_pyramid_and_the_physics_holds(hu
     stack.add(PostureTask(PD(10.0), robot.nominal_configuration()[7:]), priority=1, weight=1e-2)
     solution = WeightedQP().solve(stack.build(state))
     assert solution.ok
-    check_physics(robot, state, contacts, solution)
+    check_solution(solution)
     facet = 0.1 / np.sqrt(2)
     for contact in contacts:
         _, forces = solution.point_forces(contact.name)
@@ -232,7 +233,7 @@ def test_rotated_soles_carry_their_cones_and_corner_forces_with_them(huron_bent,
     for contact in contacts:
         stack.add(ForceRegularizationTask(contact.name), priority=1, weight=1e-4)
     solution = WeightedQP().solve(stack.build(state))
-    check_physics(robot, state, contacts, solution)
+    check_solution(solution)
     facet = 0.5 / np.sqrt(2)
     for contact in contacts:
         frame = state.frame(contact.frame_id)

@@ -2,7 +2,6 @@
 priorities on random stacks, null space vs cascade, infeasibility and the fallback."""
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from conftest import random_state
@@ -11,6 +10,7 @@ from tasks import (AsConstraint, ComTask, ForceRegularizationTask, FramePosition
 from wbc import PD, HierarchicalQP, InfeasibleError, ModelState, NullspaceSolver, Stack, WeightedQP
 from wbc.errors import FormulationError, ParameterError
 from wbc.solvers.qp import DaqpBackend, ProxQPWorkspace, QpsolversBackend, QuadprogBackend, sense_vector
+from wbc.testing import check_priorities, check_solution
 
 MU = 0.9
 
@@ -29,59 +29,6 @@ def standing_stack(robot, solver_tasks=True, mu=MU, f_min=1.0):
     return stack, state, contacts
 
 
-def check_physics(robot, state, contacts, solution, tol=1e-6):
-    """Recompute M, h and the contact Jacobians from Pinocchio directly (its own data, RNEA for
-    h) and check the solution: the equations of motion, each contact's force in its friction
-    cone (a sole's wrench by linear programming over its corner pyramids), the torque limits."""
-    model, data = robot.model, robot.model.createData()
-    q, v = state.q, state.v
-    M = pin.crba(model, data, q)
-    M = np.triu(M) + np.triu(M, 1).T
-    h = pin.rnea(model, data, q, v, np.zeros(robot.nv))
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
-    generalized = np.r_[np.zeros(robot.n_base), solution.tau]
-    for contact in contacts:
-        value = solution.force(contact.name)
-        J = pin.getFrameJacobian(model, data, contact.frame_id, pin.LOCAL)[: contact.force_dim]
-        generalized += J.T @ value
-        assert_in_cone(contact, value, tol)
-    residual = M @ solution.qdd + h - generalized
-    assert np.abs(residual).max() < tol * (1 + np.abs(generalized).max()), np.abs(residual).max()
-    assert np.all(np.abs(solution.tau) <= robot.effort_limit + tol)
-
-
-def assert_in_cone(contact, value, tol=1e-6):
-    """A point force in its pyramid; a sole wrench produced by four corner forces, each in its
-    pyramid with at least f_min (a feasibility LP, independent of the wrench cone's rows)."""
-    mu = contact.mu / np.sqrt(2) if contact.inner_pyramid else contact.mu
-    scale = 1.0 + np.abs(value).max()
-    if contact.force_dim == 3:
-        assert value[2] >= contact.f_min - tol * scale
-        assert abs(value[0]) <= mu * value[2] + tol * scale and abs(value[1]) <= mu * value[2] + tol * scale
-        return
-    assert corners_can_produce(contact.corners, value, mu, contact.f_min, slack=tol * scale), value
-
-
-def corners_can_produce(corners, wrench, mu, f_min=0.0, slack=0.0) -> bool:
-    """Whether forces at the corners, each with |f_t| ≤ mu f_n (per axis) and f_n ≥ f_min, sum to the
-    wrench (about the sole origin), up to ``slack`` on each equation."""
-    from scipy.optimize import linprog
-
-    k = len(corners)
-    G = np.zeros((6, 3 * k))
-    for i, p in enumerate(corners):
-        G[:3, 3 * i : 3 * i + 3] = np.eye(3)
-        G[3:, 3 * i : 3 * i + 3] = [[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]]
-    pyramid = np.array([[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu], [0, 0, -1.0]])
-    A_ub = np.kron(np.eye(k), pyramid)
-    b_ub = np.tile([0, 0, 0, 0, -f_min], k)
-    A_ub = np.vstack([A_ub, G, -G])
-    b_ub = np.concatenate([b_ub, wrench + slack, -wrench + slack])
-    result = linprog(np.zeros(3 * k), A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * (3 * k), method="highs")
-    return result.status == 0
-
-
 @pytest.mark.parametrize("solver", [WeightedQP(), HierarchicalQP(), HierarchicalQP(backend="quadprog")],
                          ids=["weighted", "cascade", "cascade-quadprog"])
 def test_solution_satisfies_dynamics_and_friction(huron_bent, rng, solver):
@@ -92,7 +39,7 @@ def test_solution_satisfies_dynamics_and_friction(huron_bent, rng, solver):
         state.update(huron.nominal_configuration(), v)
         solution = solver.solve(stack.build(state))
         assert solution.ok
-        check_physics(huron, state, contacts, solution)
+        check_solution(solution)
         for contact in contacts:  # rigid contact: the sole does not accelerate
             f = state.frame(contact.frame_id)
             assert np.allclose(f.jacobian @ solution.qdd + f.drift, 0.0, atol=1e-6)
@@ -110,7 +57,7 @@ def test_talos_and_point_contacts(talos):
     for contact in contacts:
         stack.add(ForceRegularizationTask(contact.name), priority=3, weight=1e-4)
     solution = HierarchicalQP().solve(stack.build(state))
-    check_physics(talos, state, contacts, solution)
+    check_solution(solution)
 
 
 def _random_stack(robot, rng, levels):
@@ -135,32 +82,19 @@ def _random_stack(robot, rng, levels):
 
 @pytest.mark.parametrize("shortcut", [False, True], ids=["every-level", "shortcut"])
 def test_lower_levels_never_change_higher_residuals(huron_bent, rng, shortcut):
-    """Random stacks: a level's residual with all lower levels present equals its residual alone
-    (solving every level). With the shortcut, a level whose targets can all be met is pinned at
-    them, so its residual is never larger than alone (alone it carries the ε-regularisation's bias)."""
-    huron = huron_bent
+    """Random stacks (:func:`wbc.testing.check_priorities`): a level's residual with all lower levels
+    present equals its residual alone (solving every level). With the shortcut, a level whose
+    targets can all be met is pinned at them, so its residual is never larger than alone (alone it
+    carries the ε-regularisation's bias); the levels below it then start from exact targets rather
+    than biased ones, and move by up to 2e-5 of their residual, either way."""
     for trial in range(6):
         levels = int(rng.integers(2, 5))
-        stack, state = _random_stack(huron, rng, levels)
-        q, v = random_state(huron, rng, v_scale=0.3)
-        state.update(huron.nominal_configuration(), v)
-        solver = HierarchicalQP(shortcut=shortcut)
-        for _ in range(2):  # the second solve may take the shortcut on the first
-            residuals = solver.solve(stack.build(state)).residuals()
-        tasks = stack.tasks
-        for k in range(1, levels):
-            partial = Stack(huron, list(stack.contacts.values()))
-            partial.add_constraint(TorqueLimits())
-            for task, priority, weight in tasks:
-                if priority <= k:
-                    partial.add(task, priority, weight)
-            alone = HierarchicalQP(shortcut=False).solve(partial.build(state)).residuals()
-            for task, priority, _ in tasks:
-                if priority <= k:
-                    if shortcut:
-                        assert residuals[task.name] <= alone[task.name] * (1 + 1e-6) + 1e-6, (trial, task.name)
-                    else:
-                        assert residuals[task.name] == pytest.approx(alone[task.name], abs=1e-6, rel=1e-6), (trial, task.name)
+        stack, state = _random_stack(huron_bent, rng, levels)
+        _, v = random_state(huron_bent, rng, v_scale=0.3)
+        state.update(huron_bent.nominal_configuration(), v)
+        alone = check_priorities(stack, state, lambda: HierarchicalQP(shortcut=shortcut), tol=1e-4 if shortcut else 1e-6,
+                                 at_most=shortcut)
+        assert sorted(alone) == list(range(1, levels))
 
 
 def test_the_shortcut_gives_the_cascade_solution(huron_bent):
@@ -173,7 +107,7 @@ def test_the_shortcut_gives_the_cascade_solution(huron_bent):
     assert b.status[0] == "met" and a.status[0] != "met"
     assert np.allclose(a.qdd, b.qdd, atol=1e-3) and np.allclose(a.tau, b.tau, atol=1e-2)
     assert b.residuals()["com"] <= a.residuals()["com"] + 1e-9
-    check_physics(huron_bent, state, contacts, b)
+    check_solution(b)
 
 
 def test_nullspace_and_cascade_agree_on_equality_only_stacks(huron, rng):
@@ -269,7 +203,7 @@ def test_a_failed_lower_level_keeps_the_levels_above(huron_bent, caplog):
         solution = solver.solve(stack.build(state))
     assert solution.ok and solution.unsolved_priority == 2
     assert "priority 2 unsolved" in caplog.text and "FORCED_FAILURE" in caplog.text
-    check_physics(huron_bent, state, contacts, solution)
+    check_solution(solution)
     stack.remove("posture")
     stack.remove("torque_reg")
     alone = HierarchicalQP().solve(stack.build(state))
@@ -317,7 +251,7 @@ def test_qpsolvers_backends_agree(huron_bent, backend):
     other = WeightedQP(backend=backend, regularization=1e-6).solve(stack.build(state))
     expected = {"proxqp": ProxQPWorkspace, "quadprog": QuadprogBackend, "daqp": DaqpBackend}.get(backend, QpsolversBackend)
     assert isinstance(WeightedQP(backend=backend)._level(0), expected)
-    check_physics(huron, state, contacts, other, tol=1e-5)
+    check_solution(other, tol=1e-5)
     assert np.allclose(other.qdd, reference.qdd, atol=1e-3)
 
 
@@ -410,7 +344,7 @@ def test_the_qpsolvers_back_end_gives_the_native_solution(huron_bent):
     native = WeightedQP(regularization=1e-6).solve(stack.build(state))
     through = WeightedQP(backend="qpsolvers:quadprog", regularization=1e-6).solve(stack.build(state))
     assert through.status == ["solved"]
-    check_physics(huron_bent, state, contacts, through)
+    check_solution(through)
     np.testing.assert_allclose(through.x, native.x, atol=1e-5 * (1 + np.abs(native.x).max()))
     with pytest.raises(ParameterError, match="not installed"):
         WeightedQP(backend="qpsolvers:nosuch").solve(stack.build(state))

@@ -13,20 +13,14 @@ from conftest import random_state
 from tasks import (AngularMomentumTask, CentroidalMomentumTask, ComTask, FrameOrientationTask, FramePositionTask,
                    FrameTask, LinearMomentumTask, PostureTask)
 from wbc import PD, ModelState, Stack, StateError
+from wbc.testing import check_task, measured_rate
 
-H = 1e-4
-
-
-def curve(model, q, v, a, t):
-    return pin.integrate(model, q, t * v + 0.5 * t * t * a)
+def second_difference(f, model, q, v, a):
+    return measured_rate(f, 2, model, q, v, a)
 
 
-def second_difference(f, model, q, v, a, h=H):
-    return (f(curve(model, q, v, a, h)) - 2 * f(q) + f(curve(model, q, v, a, -h))) / h**2
-
-
-def first_difference(f, model, q, v, h=1e-6):
-    return (f(pin.integrate(model, q, h * v)) - f(pin.integrate(model, q, -h * v))) / (2 * h)
+def first_difference(f, model, q, v):
+    return measured_rate(lambda qq, vv: f(qq), 1, model, q, v, np.zeros(model.nv))
 
 
 @pytest.fixture(params=["huron", "talos"])
@@ -65,13 +59,13 @@ def test_frame_jacobian_and_drift(robot, rng):
             accel = f.jacobian[:3] @ a + f.drift[:3]
             assert np.allclose(accel, second_difference(position, model, q, v, a), atol=2e-4 * (1 + np.abs(accel).max()))
 
-            def omega(qq, t):  # world angular velocity at q(t) with velocity v + t a
+            def omega(qq, vv):  # world angular velocity at (q, v)
                 data = model.createData()
-                pin.forwardKinematics(model, data, qq, v + t * a)
+                pin.forwardKinematics(model, data, qq, vv)
                 pin.updateFramePlacements(model, data)
                 return pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).angular.copy()
 
-            domega = (omega(curve(model, q, v, a, H), H) - omega(curve(model, q, v, a, -H), -H)) / (2 * H)
+            domega = measured_rate(omega, 1, model, q, v, a)
             assert np.allclose(f.jacobian[3:] @ a + f.drift[3:], domega, atol=1e-5 * (1 + np.abs(domega).max()))
 
 
@@ -90,66 +84,47 @@ def test_centroidal_momentum_and_com(robot, rng):
     acc = state.J_com @ a + state.com_drift
     assert np.allclose(acc, second_difference(com, model, q, v, a), atol=1e-4 * (1 + np.abs(acc).max()))
 
-    def momentum(qq, t):
-        data = model.createData()
-        return pin.computeCentroidalMomentum(model, data, qq, v + t * a).vector.copy()
+    def momentum(qq, vv):
+        return pin.computeCentroidalMomentum(model, model.createData(), qq, vv).vector.copy()
 
-    rate = (momentum(curve(model, q, v, a, H), H) - momentum(curve(model, q, v, a, -H), -H)) / (2 * H)
+    rate = measured_rate(momentum, 1, model, q, v, a)
     assert np.allclose(state.Ag @ a + state.Ag_drift, rate, atol=1e-4 * (1 + np.abs(rate).max()))
-
-
-def _task_acceleration(task, state, qdd):
-    """Σ A qdd − target = (task acceleration) − (desired); with zero gains and references, target = −drift."""
-    expr = task.compute(state)
-    return expr.terms["qdd"] @ qdd - expr.target
 
 
 ZERO = PD(0.0, 0.0)
 
 
-def test_task_jacobians_and_drifts(robot, rng):
-    """Every task, with zero gains, returns exactly its acceleration-level map A q̈ + drift."""
+def test_every_task_matches_finite_differences_of_what_it_controls(robot):
+    """Every built-in task, with its feedback off, against the kit's finite differences
+    (:func:`wbc.testing.check_task`) on random states: the Jacobian, and the drift in the target."""
     model = robot.model
     sole = robot.foot("left").sole_frame
     fid = robot.frame_id(sole)
-    stack = Stack(robot, dynamics=False)
-    q, v = random_state(robot, rng)
-    a = rng.standard_normal(robot.nv)
-    state = ModelState(robot).update(q, v)
-    zero_pose = pin.SE3.Identity()
 
-    def sole_position(qq):
+    def com(q):
+        return pin.centerOfMass(model, model.createData(), q)
+
+    def momentum(q, v):
+        return pin.computeCentroidalMomentum(model, model.createData(), q, v).vector
+
+    def sole_twist(q, v):  # the sole's world-aligned velocity: its rate is the classical acceleration
         data = model.createData()
-        pin.framesForwardKinematics(model, data, qq)
-        return data.oMf[fid].translation.copy()
+        pin.forwardKinematics(model, data, q, v)
+        pin.updateFramePlacements(model, data)
+        return pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
 
-    def com(qq):
-        return pin.centerOfMass(model, model.createData(), qq).copy()
-
-    def momentum(t):
-        return pin.computeCentroidalMomentum(model, model.createData(), curve(model, q, v, a, t), v + t * a).vector.copy()
-
-    mom_rate = (momentum(H) - momentum(-H)) / (2 * H)
     cases = [
-        (ComTask(ZERO, np.zeros(3), axes="xz"), second_difference(com, model, q, v, a)[[0, 2]]),
-        (LinearMomentumTask(ZERO, np.zeros(3)), mom_rate[:3]),
-        (AngularMomentumTask(axes="y"), mom_rate[[4]]),
-        (CentroidalMomentumTask(["Lx", "Hy"], name="cmm"), mom_rate[[0, 4]]),
-        (FramePositionTask(sole, ZERO, components=("x", "z")), second_difference(sole_position, model, q, v, a)[[0, 2]]),
-        (PostureTask(ZERO, joints=robot.joint_names[:3]), a[6:9]),
+        (ComTask(ZERO, np.zeros(3), axes="xz"), lambda q: com(q)[[0, 2]], 2),
+        (LinearMomentumTask(ZERO, np.zeros(3)), lambda q, v: momentum(q, v)[:3], 1),
+        (AngularMomentumTask(axes="y"), lambda q, v: momentum(q, v)[[4]], 1),
+        (CentroidalMomentumTask(["Lx", "Hy"], name="cmm"), lambda q, v: momentum(q, v)[[0, 4]], 1),
+        (FramePositionTask(sole, ZERO, components=("x", "z")), lambda q, v: sole_twist(q, v)[[0, 2]], 1),
+        (FrameTask(sole, ZERO, pin.SE3.Identity(), name="pose"), sole_twist, 1),
+        (FrameOrientationTask(sole, ZERO), lambda q, v: sole_twist(q, v)[3:], 1),
+        (PostureTask(ZERO, joints=robot.joint_names[:3]), lambda q: q[7:10], 2),
     ]
-    frame_task = FrameTask(sole, ZERO, zero_pose, components=("x", "y", "z", "wx", "wy", "wz"), name="pose")
-    stack.add(frame_task)
-    f = state.frame(fid)
-    cases.append((frame_task, f.jacobian @ a + f.drift))
-    orient = FrameOrientationTask(sole, ZERO)
-    stack.add(orient)
-    cases.append((orient, (f.jacobian @ a + f.drift)[3:]))
-    for task, expected in cases:
-        if task.name not in ("pose", f"orientation:{sole}"):
-            stack.add(task)
-        got = _task_acceleration(task, state, a)
-        assert np.allclose(got, expected, atol=1e-4 * (1 + np.abs(expected).max())), task.name
+    for task, quantity, order in cases:
+        assert check_task(task, robot, quantity, order=order, states=3, seed=11) == 3 * len(task.row_names)
 
 
 def test_task_feedback_enters_the_target(huron, rng):

@@ -10,7 +10,7 @@ import robots
 from scenarios.controllers.step_planner import PlannerGains, StepPlanner
 from scenarios.controllers.stepping import SteppingGains, SteppingStack
 from scenarios.controllers.swing_ik import SwingLegIK
-from test_solvers import check_physics
+from wbc.testing import check_solution
 from wbc import ModelState
 from wbc.balance import capture_point, nearest_in_polygon
 from wbc.errors import ParameterError
@@ -136,7 +136,7 @@ def test_single_support_after_a_lift_off_ramp(name):
     task.set_reference(pin.SE3(rotation, target))
     solution = s.solve(ramp + 2.5 * dt)
     assert solution.ok
-    check_physics(robot, s.state, [s.stack.contacts["right"]], solution)
+    check_solution(solution)
     sole = s.state.frame(robot.frame_id(robot.foot("left").sole_frame))
     assert (sole.jacobian @ solution.qdd + sole.drift)[2] > 1.0  # the swing sole accelerates upwards
     s.land("left")
