@@ -13,6 +13,7 @@ import pytest
 import robots
 from tasks import ComTask, PlanarContact, PostureTask, TorqueLimits
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
+from wbc.errors import ParameterError
 from wbc.expression import RowBlock
 from wbc.task import Constraint
 from wbc.testing import (CheckFailed, PriorityDegraded, SolutionCheckFailed, check_constraint, check_priorities,
@@ -87,21 +88,40 @@ def test_a_wrong_drift_is_caught_and_named(huron):
 
 
 def test_a_jacobian_column_off_by_a_sign_is_caught(huron):
-    with pytest.raises(CheckFailed, match=r"com: Jacobian wrong in row") as caught:
-        check_task(SignFlippedCom(ZERO, np.zeros(3)), huron, _com(huron), seed=4)
-    assert caught.value.seed == 4 and caught.value.error > caught.value.tolerance
+    for seed in range(3):  # column by column: caught on any seed, and the column named
+        with pytest.raises(CheckFailed, match=r"com: Jacobian column 6 \(l_hip_yaw\) wrong in row") as caught:
+            check_task(SignFlippedCom(ZERO, np.zeros(3)), huron, _com(huron), seed=seed)
+        assert caught.value.seed == seed and caught.value.error > caught.value.tolerance
 
 
 def test_a_transposed_rotation_in_a_constraint_is_caught(huron):
     velocity = _sole_world_velocity(huron)
     assert check_constraint(SoleAccelerationWorld(), huron, velocity, order=1) == 15
-    with pytest.raises(CheckFailed, match="sole_acceleration_transposed: Jacobian wrong"):
+    with pytest.raises(CheckFailed, match=r"sole_acceleration_transposed: Jacobian column \d+ \(.*\) wrong"):
         check_constraint(SoleAccelerationWorld(transposed=True), huron, velocity, order=1)
 
 
-def test_the_quantity_must_fit_the_rows(huron):
-    with pytest.raises(Exception, match=r"quantity gives 3 values for the term's 2 rows"):
+def test_the_quantity_must_fit_the_rows_and_a_check_must_check_something(huron):
+    with pytest.raises(ParameterError, match=r"quantity gives 3 values for the term's 2 rows"):
         check_task(ComTask(ZERO, np.zeros(3), axes="xz"), huron, _com(huron))
+    with pytest.raises(ParameterError, match="give a quantity to differentiate, a solution to check, or both"):
+        check_constraint(SoleAccelerationWorld(), huron)
+
+
+def test_a_nan_never_passes(huron):
+    class NanCom(ComTask):
+        def write(self, state, rows):
+            super().write(state, rows)
+            rows.target[0] = np.nan
+
+    with pytest.raises(CheckFailed, match="drift"):
+        check_task(NanCom(ZERO, np.zeros(3)), huron, _com(huron))
+    stack, state = _standing(huron)
+    solution = HierarchicalQP().solve(stack.build(state))
+    tau = solution.tau.copy()
+    tau[0] = np.nan
+    with pytest.raises(SolutionCheckFailed, match="equations of motion"):
+        check_solution(dataclasses.replace(solution, tau=tau))
 
 
 def _standing(robot):
@@ -175,7 +195,11 @@ def test_every_built_in_constraint_through_the_kit(huron):
     stack, state = _standing(huron)
     stack.add_constraint(JointPositionLimits(horizon=0.05))
     solution = HierarchicalQP().solve(stack.build(state))
-    check_solution(solution)
+    assert check_solution(solution, horizon=0.05).joint_excess == 0.0
+    knee = solution.x.copy()
+    knee[solution.layout.slice("qdd")][6 + huron.joint_index("l_knee")] -= 1e4  # towards the knee's stop
+    with pytest.raises(SolutionCheckFailed, match="joint l_knee past its limit"):
+        check_solution(dataclasses.replace(solution, x=knee), horizon=0.05)
     names = []
     for term in stack.constraints:
         check_constraint(term, huron, solution=solution)

@@ -22,19 +22,22 @@ from .states import random_states
 def check_constraint(constraint, robot, quantity=None, order: int = 2, solution=None, states: int = 5,
                      seed: int = 0, rtol: float = 1e-4, atol: float = 1e-6, tol: float = 1e-6) -> int:
     """A constraint's rows: against finite differences of ``quantity`` as :func:`check_task` (an
-    equality constraint's target must be −drift; an inequality's Jacobian alone is checked, its
-    bounds being no drift), and, given a ``solution`` of a stack holding it, its rows met there
+    equality constraint's target must be −drift; an inequality's Jacobian alone is checked, not
+    its bounds), and, given a ``solution`` of a stack holding it, its rows met there
     (:class:`CheckFailed` naming the violated rows). Returns the rows checked."""
+    from ..errors import ParameterError
     from .finite_differences import check_rows
 
+    if quantity is None and solution is None:
+        raise ParameterError(f"{constraint.name}: give a quantity to differentiate, a solution to check, or both")
     rows = 0
     if quantity is not None:
-        rows = check_rows(constraint, robot, quantity, order, None, states, seed, rtol, atol, None, "constraint")
+        rows = check_rows(constraint, robot, quantity, order, None, states, seed, rtol, atol, None)
     if solution is not None:
         violated = constraint_violations(constraint, solution, tol)
         if violated:
             name, amount = violated[0]
-            raise CheckFailed(constraint.name, name, "solution", seed, 0, amount, tol,
+            raise CheckFailed(constraint.name, name, "solution", None, None, amount, tol,
                               f"solution violates {len(violated)} row(s) {[n for n, _ in violated]}:")
     return rows
 

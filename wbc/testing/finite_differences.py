@@ -5,9 +5,11 @@ be its acceleration, ẍ = A q̈ + J̇ v; for a quantity y(q, v) of the velocity
 ``order=1``), its rate ẏ = A q̈ + ẏ|_{q̈=0}. Both are measured along the curve
 q(t) = q ⊕ (t v + ½ t² a), whose velocity is v + t a + O(t²) (``pin.integrate``: the
 free flyer's quaternion stays on its sphere): ẍ ≈ (x(q(h)) − 2 x(q) + x(q(−h))) / h² and
-ẏ ≈ (y(q(h), v + h a) − y(q(−h), v − h a)) / 2h. Two accelerations a₁, a₂ at one state check
-the Jacobian alone, A (a₁ − a₂); the target then checks the drift: with the task's feedback off
-(zero gains, no reference acceleration) the target is −drift; otherwise pass ``desired``.
+ẏ ≈ (y(q(h), v + h a) − y(q(−h), v − h a)) / 2h. The rate at a = 0 is the drift; the rate at
+a = e_j less the drift is the Jacobian's column j, checked column by column (a failure names the
+joint). The target then checks the drift: with the task's feedback off (zero gains, no reference
+acceleration) the target is −drift; otherwise pass ``desired``. Inequality rows have their
+Jacobian checked, not their bounds.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ParameterError
+from ..expression import Affine
 from ..formulation import Stack
 from ..state import ModelState
 from .states import random_states
@@ -30,12 +33,13 @@ class CheckFailed(AssertionError):
     """A check that failed: the term, the row, the block, the seed and the worst error beside the
     tolerance are in the message and as attributes."""
 
-    def __init__(self, term: str, row: str, block: str, seed: int, state: int, error: float, tolerance: float,
-                 what: str) -> None:
-        self.term, self.row, self.block, self.seed, self.state = term, row, block, seed, state
+    def __init__(self, term: str, row: str, block: str, seed: int | None, state_index: int | None, error: float,
+                 tolerance: float, what: str) -> None:
+        self.term, self.row, self.block, self.seed, self.state_index = term, row, block, seed, state_index
         self.error, self.tolerance = error, tolerance
+        where = "" if seed is None else f" (random state {state_index} of seed {seed})"
         super().__init__(f"{term}: {what} wrong in row {row!r} (block {block!r}): error {error:.3g} > tolerance "
-                         f"{tolerance:.3g} (random state {state} of seed {seed})")
+                         f"{tolerance:.3g}{where}")
 
 
 def _curve(model, q, v, a, t):
@@ -68,13 +72,18 @@ def _attach(term, robot, stack: Stack | None) -> None:
 
 def check_rows(term, robot, quantity: Callable, order: int = 2, desired: Callable | None = None,
                states: int = 5, seed: int = 0, rtol: float = 1e-4, atol: float = 1e-6,
-               stack: Stack | None = None, kind: str = "task") -> int:
-    """The shared check of :func:`check_task` and :func:`check_constraint`; returns the rows checked."""
+               stack: Stack | None = None) -> int:
+    """The shared check of :func:`check_task` and :func:`check_constraint`; returns the rows checked.
+
+    The Jacobian column by column (the rate at a = e_j less the rate at a = 0: exactly A e_j for
+    rows linear in q̈), each row against its own scale; the drift (the rate at a = 0) against the
+    target, for equality rows only (an inequality's bounds are not checked)."""
     if not callable(quantity):
         raise ParameterError(f"{term.name}: quantity must be a function of q (order 2) or of q and v (order 1)")
     _attach(term, robot, stack)
     state = ModelState(robot)
-    rng = np.random.default_rng(seed)
+    model = robot.model
+    joints = _velocity_names(model)
     rows = 0
     for k, (q, v) in enumerate(random_states(robot, states, seed)):
         state.update(q, v)
@@ -85,28 +94,37 @@ def check_rows(term, robot, quantity: Callable, order: int = 2, desired: Callabl
                                  "differentiate; check_task checks rows on qdd alone")
         A = expression.terms["qdd"]
         names = list(expression.names)
-        a1, a2 = rng.standard_normal(robot.nv), rng.standard_normal(robot.nv)
-        r1 = measured_rate(quantity, order, robot.model, q, v, a1)
-        r2 = measured_rate(quantity, order, robot.model, q, v, a2)
-        if r1.shape != (len(names),):
-            raise ParameterError(f"{term.name}: quantity gives {r1.shape[0] if r1.ndim else 1} values for the "
+        drift = measured_rate(quantity, order, model, q, v, np.zeros(model.nv))
+        if drift.shape != (len(names),):
+            raise ParameterError(f"{term.name}: quantity gives {drift.shape[0] if drift.ndim else 1} values for the "
                                  f"term's {len(names)} rows {names}")
-        scale = atol + rtol * (1.0 + np.abs(r1).max() + np.abs(r2).max())
-        _compare(A @ (a1 - a2), r1 - r2, scale, term.name, names, "qdd", seed, k, "Jacobian")
-        if kind == "task" or not getattr(term, "inequality", False):
-            target = expression.target if hasattr(expression, "target") else expression.lower
+        J = np.column_stack([measured_rate(quantity, order, model, q, v, e) - drift for e in np.eye(model.nv)])
+        # per row: what the finite differences can resolve (rounding grows with the quantity itself)
+        size = np.abs(np.asarray(quantity(q) if order == 2 else quantity(q, v), float))
+        scale = atol + rtol * (np.abs(J).max(axis=1) + np.abs(drift)) + (1e-7 if order == 2 else 1e-9) * (1.0 + size)
+        error = np.abs(A - J)
+        row, column = np.unravel_index(int(np.argmax(error / scale[:, None])), error.shape)
+        if not error[row, column] <= scale[row]:
+            raise CheckFailed(term.name, names[row], "qdd", seed, k, float(error[row, column]), float(scale[row]),
+                              f"Jacobian column {column} ({joints[column]})")
+        if isinstance(expression, Affine):  # equality rows: target = desired − drift
             wanted = np.zeros(len(names)) if desired is None else np.asarray(desired(state), float)
-            drift = r1 - A @ a1  # the measured J̇ v (or ẏ at q̈ = 0)
-            _compare(target, wanted - drift, scale, term.name, names, "qdd", seed, k, "drift (target − desired)")
+            error = np.abs(expression.target - (wanted - drift))
+            row = int(np.argmax(error / scale))
+            if not error[row] <= scale[row]:
+                raise CheckFailed(term.name, names[row], "qdd", seed, k, float(error[row]), float(scale[row]),
+                                  "drift (target − desired)")
         rows += len(names)
     return rows
 
 
-def _compare(got, expected, tolerance, term, names, block, seed, state, what):
-    error = np.abs(np.asarray(got) - np.asarray(expected))
-    worst = int(np.argmax(error))
-    if error[worst] > tolerance:
-        raise CheckFailed(term, names[worst], block, seed, state, float(error[worst]), float(tolerance), what)
+def _velocity_names(model) -> list[str]:
+    """A name per velocity index: the joint's, with its axis index for multi-dof joints."""
+    names = []
+    for j in range(1, model.njoints):
+        width = model.joints[j].nv
+        names += [model.names[j]] if width == 1 else [f"{model.names[j]}[{i}]" for i in range(width)]
+    return names
 
 
 def check_task(task, robot, quantity: Callable, order: int = 2, desired: Callable | None = None,
@@ -128,4 +146,4 @@ def check_task(task, robot, quantity: Callable, order: int = 2, desired: Callabl
     Returns the number of rows checked; raises :class:`CheckFailed` naming the task, the row, the
     block, the seed and the worst error beside the tolerance.
     """
-    return check_rows(task, robot, quantity, order, desired, states, seed, rtol, atol, stack, "task")
+    return check_rows(task, robot, quantity, order, desired, states, seed, rtol, atol, stack)

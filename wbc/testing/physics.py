@@ -18,12 +18,14 @@ import pinocchio as pin
 class SolutionReport:
     """Each residual of :func:`check_solution`: ``dynamics`` [N or N m], the largest row of
     M q̈ + h − Sᵀτ − Σ Jᵀf; ``friction`` per contact, whether its force is in its pyramid;
-    ``torque_excess`` [N m], the largest |τ| beyond its limit (0: within); ``failures``, one line
-    per failed check (empty: the solution is physical)."""
+    ``torque_excess`` [N m], the largest |τ| beyond its limit (0: within); ``joint_excess`` [rad],
+    the largest overshoot of a joint limit by q + q̇ T + ½ q̈ T² over the horizon T given (None: not
+    checked); ``failures``, one line per failed check (empty: the solution is physical)."""
 
     dynamics: float
     friction: dict[str, bool]
     torque_excess: float
+    joint_excess: float | None = None
     failures: list[str] = field(default_factory=list)
 
     @property
@@ -68,10 +70,12 @@ def in_pyramid(contact, value: np.ndarray, tol: float = 1e-6) -> bool:
     return corners_can_produce(contact.corners, value, mu, contact.f_min, slack=scale)
 
 
-def check_solution(solution, tol: float = 1e-6, raise_on_failure: bool = True) -> SolutionReport:
+def check_solution(solution, tol: float = 1e-6, horizon: float | None = None,
+                   raise_on_failure: bool = True) -> SolutionReport:
     """The equations of motion, every contact's friction pyramid and the torque limits at the state
-    the solution's problem was built at; raises :class:`SolutionCheckFailed` (or returns the report
-    with ``raise_on_failure=False``)."""
+    the solution's problem was built at, and with a ``horizon`` T [s] the joint limits (no joint
+    past its limit at q + q̇ T + ½ q̈ T²); raises :class:`SolutionCheckFailed` (or returns the
+    report with ``raise_on_failure=False``)."""
     problem = solution.problem
     state = problem.state
     robot = state.robot
@@ -86,22 +90,32 @@ def check_solution(solution, tol: float = 1e-6, raise_on_failure: bool = True) -
         J = pin.getFrameJacobian(model, data, contact.frame_id, pin.LOCAL)[: contact.force_dim]
         generalized = generalized + J.T @ value
         friction[name] = in_pyramid(contact, value, tol)
-    failures = []
+    failures = [] if solution.ok else [f"the solution is a fallback, not a solve ({solution.error})"]
     dynamics = float("nan")
     if solution.tau.size:  # a stack with torques: the equations of motion hold
         residual = pin.rnea(model, data, q, v, solution.qdd) - generalized
         dynamics = float(np.abs(residual).max())
-        if dynamics > tol * (1.0 + np.abs(generalized).max()):
+        if not dynamics <= tol * (1.0 + np.abs(generalized).max()):  # NaN fails too
             worst = int(np.argmax(np.abs(residual)))
             failures.append(f"equations of motion off by {dynamics:.3g} in velocity row {worst} "
                             f"({_velocity_name(model, worst)})")
     failures += [f"contact {name!r}: force {np.round(solution.force(name), 3).tolist()} outside its friction pyramid"
                  for name, ok in friction.items() if not ok]
     excess = float(np.max(np.abs(solution.tau) - robot.effort_limit, initial=0.0)) if solution.tau.size else 0.0
-    if excess > tol:
+    if not excess <= tol:
         worst = int(np.argmax(np.abs(solution.tau) - robot.effort_limit))
         failures.append(f"torque of {robot.joint_names[worst]} beyond its limit by {excess:.3g} N m")
-    report = SolutionReport(dynamics, friction, max(excess, 0.0), failures)
+    joint_excess = None
+    if horizon is not None:
+        lo, hi = robot.n_base, robot.nv
+        iq = [model.joints[j].idx_q for j in range(1, model.njoints) if model.joints[j].idx_v >= lo]
+        reach = q[iq] + v[lo:hi] * horizon + 0.5 * solution.qdd[lo:hi] * horizon**2
+        over = np.maximum(model.lowerPositionLimit[iq] - reach, reach - model.upperPositionLimit[iq])
+        joint_excess = float(max(over.max(initial=0.0), 0.0))
+        if not joint_excess <= tol:
+            failures.append(f"joint {robot.joint_names[int(np.argmax(over))]} past its limit by {joint_excess:.3g} rad "
+                            f"within {horizon} s")
+    report = SolutionReport(dynamics, friction, max(excess, 0.0), joint_excess, failures)
     if failures and raise_on_failure:
         raise SolutionCheckFailed(report)
     return report
@@ -127,6 +141,6 @@ def constraint_violations(constraint, solution, tol: float = 1e-6) -> list[tuple
         amount = np.abs(value - expression.target)
     else:
         amount = np.maximum(expression.lower - value, value - expression.upper).clip(min=0.0)
-    scale = tol * (1.0 + np.abs(value).max(initial=0.0))
-    found = [(expression.names[i], float(amount[i])) for i in np.flatnonzero(amount > scale)]
+    scale = tol * (1.0 + np.abs(value))  # per row
+    found = [(expression.names[i], float(amount[i])) for i in np.flatnonzero(~(amount <= scale))]
     return sorted(found, key=lambda item: -item[1])

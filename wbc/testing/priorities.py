@@ -39,7 +39,7 @@ def check_priorities(stack: Stack, state, solver_factory=None, tol: float = 1e-6
             if priority > k:
                 continue
             change = whole[task.name] - alone[task.name]
-            if (change if at_most else abs(change)) > tol * (1.0 + abs(alone[task.name])):
+            if not (change if at_most else abs(change)) <= tol * (1.0 + abs(alone[task.name])):  # NaN fails
                 raise PriorityDegraded(f"{task.name} (priority {priority}): residual {whole[task.name]:.6g} with the "
                                        f"levels below {k + 1} and after, {alone[task.name]:.6g} without them")
     return out

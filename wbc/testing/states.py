@@ -7,9 +7,10 @@ import pinocchio as pin
 
 
 def random_states(robot, n: int = 5, seed: int = 0, v_scale: float = 0.5) -> list[tuple[np.ndarray, np.ndarray]]:
-    """``n`` pairs (q, v) from ``seed``: each joint uniform within its limits (±2 rad where they
-    are wider or infinite), the free flyer's position within ±1 m and its orientation uniform, the
-    velocity normal with standard deviation ``v_scale`` [rad/s, m/s]."""
+    """``n`` pairs (q, v) from ``seed``: each joint uniform within its limits (clipped to ±2 rad), the
+    free flyer's position uniform within ±2 m and its orientation the exponential of a standard
+    normal rotation vector, the velocity normal with standard deviation ``v_scale`` [rad/s, m/s]
+    (not clipped to the velocity limits)."""
     model = robot.model
     rng = np.random.default_rng(seed)
     low = np.where(np.isfinite(model.lowerPositionLimit), np.maximum(model.lowerPositionLimit, -2.0), -1.0)
