@@ -81,28 +81,34 @@ def _list(args) -> int:
 
 
 def _maxpush(args) -> int:
-    from .maxpush import largest_push
+    from .maxpush import push_outcome, robust_maximum
     from .outputs import run_folder
     from .thesis import get
 
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
                                                controller=args.controller)
-    print(f"{scenario.name} on {scenario.robot}, {scenario.label()}: "
-          f"bisecting the push in [{args.low}, {args.high}] N to {args.tolerance} N", flush=True)
-    result = largest_push(scenario, args.low, args.high, args.tolerance, args.settle,
-                          log=lambda line: print(line, flush=True))
-    if result.survived is None:
-        print(f"  falls already at {args.low} N")
-    elif result.fell is None:
-        print(f"  recovers even at {args.high} N")
+    print(f"{scenario.name} on {scenario.robot}, {scenario.label()}: the push on a {args.coarse:g} N grid from "
+          f"{args.low:g} to {args.high:g} N, the first fall's edge on a {args.fine:g} N grid", flush=True)
+    result = robust_maximum(push_outcome(scenario, args.settle), args.low, args.high, args.coarse, args.fine,
+                            log=lambda line: print(line, flush=True))
+    if result.maximum is None:
+        print(f"  falls already at {args.low:g} N")
+    elif result.first_fall is None:
+        print(f"  survives every push up to {args.high:g} N")
     else:
-        print(f"  largest push survived: {result.survived:.1f} N (falls at {result.fell:.1f} N)")
+        print(f"  robust maximum {result.maximum:g} N: every push up to it survived; the first fall at "
+              f"{result.first_fall:g} N; with the feet flat up to {_number(result.flat_maximum, 'g')} N")
+    if result.islands:
+        print(f"  survival is not monotonic: above the first fall, {', '.join(f'{f:g}' for f in result.islands)} N "
+              "survived too")
     path = os.path.join(run_folder(args.out, scenario.name, scenario.robot), "maxpush.json")
     with open(path, "w") as f:
         json.dump({"scenario": scenario.name, "robot": scenario.robot, "controller": scenario.controller,
-                   "approach": scenario.approach,
-                   "solver": scenario.solver, "survived_n": result.survived, "fell_n": result.fell,
-                   "trials": [{"force_n": force, "fell": fell} for force, fell in result.trials]}, f, indent=2)
+                   "approach": scenario.approach, "solver": scenario.solver,
+                   "robust_maximum_n": result.maximum, "first_fall_n": result.first_fall,
+                   "flat_maximum_n": result.flat_maximum,
+                   "islands_n": result.islands,
+                   "trials": [{"force_n": t.force_n, "outcome": t.outcome} for t in result.trials]}, f, indent=2)
     print(f"  {path}")
     return 0
 
@@ -292,16 +298,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--ft-noise", metavar="FORCE,TORQUE", default=None,
                      help="Gaussian noise std on the ankle F/T sensors [N, N m], e.g. 2,0.1")
     run.set_defaults(func=_run)
-    maxpush = sub.add_parser("maxpush", help="bisect the largest push a one-push scenario survives")
+    maxpush = sub.add_parser("maxpush", help="the robust maximum push of a one-push scenario: every push up to "
+                                              "it survives (scenarios/maxpush.py)")
     maxpush.add_argument("scenario", nargs="?", default="thesis-80N-approach2")
     maxpush.add_argument("--robot", choices=ROBOTS, default=None)
     maxpush.add_argument("--approach", type=int, choices=[1, 2], default=None)
     maxpush.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     maxpush.add_argument("--controller", choices=list(CONTROLLERS), default=None,
                      help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (Ch. 7)")
-    maxpush.add_argument("--low", type=float, default=40.0, help="a force expected to be survived [N]")
-    maxpush.add_argument("--high", type=float, default=200.0, help="a force expected to topple the robot [N]")
-    maxpush.add_argument("--tolerance", type=float, default=2.0, help="bracket width to stop at [N]")
+    maxpush.add_argument("--low", type=float, default=40.0, help="the grid's first force [N]")
+    maxpush.add_argument("--high", type=float, default=200.0, help="the grid's last force [N]")
+    maxpush.add_argument("--coarse", type=float, default=10.0, help="the survival map's step [N]")
+    maxpush.add_argument("--fine", type=float, default=2.0, help="the step at the first fall's edge (<= 2) [N]")
     maxpush.add_argument("--settle", type=float, default=2.0, help="simulated seconds after the push [s]")
     maxpush.add_argument("--out", default="out")
     maxpush.set_defaults(func=_maxpush)

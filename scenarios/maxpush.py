@@ -1,16 +1,19 @@
-"""The largest push a controller survives (thesis Sec. 5.3: 117 N for its approach 2).
+"""The largest push a controller survives, defined so that it means something (issue 11, item 1).
 
-Bisection on the magnitude of a one-push scenario's force (direction, point,
-start and duration kept): a trial survives when the run ends without a fall.
-Each trial runs until ``settle`` seconds after the push ends, which is where
-falls show (the robot either tips within about a second or recovers).
-Survival is assumed monotonic in the force; the trials are all reported so
-that a non-monotonic bracket can be seen.
+Survival is not monotonic in the force: the thesis's controller on HURON recovers 110 N, falls at
+114 and 120 N, and recovers 130–170 N on its toes. A bisection assumes monotonicity and answers
+whatever its bracket leads it to (112.5 N from 40–200 N, 174.1 N from 40–260 N). The *robust
+maximum* is the largest F such that every push on a grid in [low, F] survives: an ascending
+coarse grid from ``low`` to ``high`` maps survival over the magnitude (islands above the first
+fall included), and a fine grid (``fine`` ≤ 2 N) between the last coarse survivor below the
+first fall and that fall locates the edge. Each trial says how the robot survived: feet flat,
+feet rocked (the contact CoP on a sole edge), or a step taken.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import numpy as np
 
@@ -18,55 +21,103 @@ from wbc.errors import ParameterError
 
 from .scenario import Scenario, run
 
+FLAT, ROCKED, STEPPED, FELL = "feet flat", "feet rocked", "stepped", "fell"
+
 
 @dataclass
-class MaxPushResult:
-    """``survived``: largest force magnitude that did not fall [N] (None if even
-    ``low`` fell); ``fell``: smallest that fell (None if even ``high`` survived);
-    ``trials``: (force, fell) in the order they were run."""
+class Trial:
+    force_n: float
+    outcome: str  # FLAT, ROCKED, STEPPED or FELL
 
-    scenario: str
-    survived: float | None
-    fell: float | None
-    trials: list[tuple[float, bool]] = field(default_factory=list)
+    @property
+    def survived(self) -> bool:
+        return self.outcome != FELL
 
 
-def largest_push(scenario: Scenario, low: float = 40.0, high: float = 200.0, tolerance: float = 2.0,
-                 settle: float = 2.0, log=print) -> MaxPushResult:
-    """Bisect the push magnitude of ``scenario`` in [low, high] to within ``tolerance`` [N]."""
+@dataclass
+class RobustMaximum:
+    """``maximum`` [N]: every trial up to it survived (None: ``low`` already fell); ``first_fall`` [N]:
+    the smallest force that fell (None: none up to ``high``); ``trials``: every trial, by force;
+    ``islands``: coarse forces above the first fall that survived (survival is not monotonic)."""
+
+    maximum: float | None
+    first_fall: float | None
+    trials: list[Trial] = field(default_factory=list)
+
+    @property
+    def flat_maximum(self) -> float | None:
+        """The largest force up to which every trial survived with the feet flat (None: none)."""
+        flat = None
+        for t in self.trials:
+            if t.outcome != FLAT:
+                break
+            flat = t.force_n
+        return flat
+
+    @property
+    def islands(self) -> list[float]:
+        if self.first_fall is None:
+            return []
+        return [t.force_n for t in self.trials if t.survived and t.force_n > self.first_fall]
+
+
+def robust_maximum(outcome: Callable[[float], str], low: float, high: float, coarse: float = 10.0,
+                   fine: float = 2.0, log=lambda line: None) -> RobustMaximum:
+    """The robust maximum of the module docstring for ``outcome(force) -> FLAT | ROCKED | STEPPED |
+    FELL`` (any callable: a simulation, or a synthetic survival function in a test)."""
+    if not (0 < low < high and coarse > 0 and 0 < fine <= 2.0 and fine <= coarse):
+        raise ParameterError(f"need 0 < low < high, coarse > 0 and 0 < fine <= min(2 N, coarse); got low={low}, "
+                             f"high={high}, coarse={coarse}, fine={fine}")
+    done: dict[float, str] = {}
+
+    def trial(force: float) -> str:
+        force = round(float(force), 6)
+        if force not in done:
+            done[force] = outcome(force)
+            log(f"  {force:7.1f} N: {done[force]}")
+        return done[force]
+
+    grid = list(np.arange(low, high + 1e-9, coarse))
+    if grid[-1] < high:
+        grid.append(high)
+    for force in grid:  # the map over the whole range
+        trial(force)
+    forces = sorted(done)
+    first_fall = next((f for f in forces if done[f] == FELL), None)
+    if first_fall is not None:
+        below = [f for f in forces if f < first_fall]
+        if below:  # refine the first edge on the fine grid
+            for force in np.arange(below[-1] + fine, first_fall - 1e-9, fine):
+                trial(force)
+    forces = sorted(done)
+    first_fall = next((f for f in forces if done[f] == FELL), None)
+    survived = [f for f in forces if first_fall is None or f < first_fall]
+    return RobustMaximum(survived[-1] if survived else None, first_fall,
+                         [Trial(f, done[f]) for f in sorted(done)])
+
+
+def push_outcome(scenario: Scenario, settle: float = 2.0) -> Callable[[float], str]:
+    """``outcome(force)`` for a one-push scenario: its push scaled to ``force`` [N] (direction, point,
+    start and duration kept), run until ``settle`` seconds after the push."""
     if len(scenario.pushes) != 1:
         raise ParameterError(f"{scenario.name}: the search needs a scenario with one push, it has {len(scenario.pushes)}")
-    if not 0 < low < high or not tolerance > 0:
-        raise ParameterError(f"need 0 < low < high and tolerance > 0, got low={low}, high={high}, tolerance={tolerance}")
     push = scenario.pushes[0]
     direction = np.asarray(push.force, float)
     if not np.linalg.norm(direction) > 0:
         raise ParameterError(f"{scenario.name}: the push has no force to scale")
     direction = direction / np.linalg.norm(direction)
     duration = push.start + push.duration + settle
-    result = MaxPushResult(scenario.name, None, None)
 
-    def falls(force: float) -> bool:
+    def outcome(force: float) -> str:
         trial = replace(scenario, pushes=(replace(push, force=tuple(force * direction)),), duration=duration)
-        fell = bool(run(trial).metrics["fell"])
-        result.trials.append((force, fell))
-        log(f"  {force:7.1f} N: {'fell' if fell else 'recovered'}")
-        return fell
+        m = run(trial).metrics
+        if m["fell"]:
+            return FELL
+        if m.get("steps_taken"):
+            return STEPPED
+        return ROCKED if m["cop_at_edge_s"] > 0 else FLAT
 
-    if falls(low):
-        result.fell = low
-        return result
-    if not falls(high):
-        result.survived = high
-        return result
-    while high - low > tolerance:
-        middle = 0.5 * (low + high)
-        if falls(middle):
-            high = middle
-        else:
-            low = middle
-    result.survived, result.fell = low, high
-    return result
+    return outcome
 
 
-__all__ = ["MaxPushResult", "largest_push"]
+__all__ = ["FELL", "FLAT", "ROCKED", "STEPPED", "RobustMaximum", "Trial", "push_outcome", "robust_maximum"]

@@ -75,15 +75,21 @@ def test_unknown_scenario_is_a_clear_error(capsys):
     assert "unknown scenario 'no-such-push'" in capsys.readouterr().err
 
 
-def test_maxpush_writes_the_bracket_and_its_trials(tmp_path, capsys):
-    # a wide bracket: only its two ends are tried (40 N survives, 400 N topples HURON)
-    code = main(["maxpush", "thesis-80N-approach2", "--low", "40", "--high", "400", "--tolerance", "400",
-                 "--settle", "1.0", "--out", str(tmp_path)])
+def test_maxpush_writes_the_robust_maximum_and_its_trials(tmp_path, capsys):
+    # the coarse grid 100-130 N brackets the thesis controller's first fall, then a 2 N grid finds its edge
+    code = main(["maxpush", "thesis-80N-approach2", "--low", "100", "--high", "130", "--coarse", "10",
+                 "--fine", "2", "--settle", "1.0", "--out", str(tmp_path)])
     assert code == 0
     report = json.loads((tmp_path / "thesis-80N-approach2" / "maxpush.json").read_text())
-    assert report["survived_n"] == 40.0 and report["fell_n"] == 400.0
-    assert report["trials"] == [{"force_n": 40.0, "fell": False}, {"force_n": 400.0, "fell": True}]
-    assert "largest push survived: 40.0 N (falls at 400.0 N)" in capsys.readouterr().out
+    forces = [t["force_n"] for t in report["trials"]]
+    assert forces[0] == 100.0 and forces[-1] == 130.0 and report["trials"][0]["outcome"] in ("feet flat", "feet rocked")
+    fall = report["first_fall_n"]
+    assert fall is not None and all(t["outcome"] != "fell" for t in report["trials"] if t["force_n"] < fall)
+    # the edge is on the fine grid: the last survivor below the fall is at most 2 N from it
+    assert fall - report["robust_maximum_n"] <= 2.0 + 1e-9
+    assert report["first_fall_n"] == next(t["force_n"] for t in report["trials"] if t["outcome"] == "fell")
+    assert report["robust_maximum_n"] == max(t["force_n"] for t in report["trials"] if t["force_n"] < report["first_fall_n"])
+    assert f"robust maximum {report['robust_maximum_n']:g} N" in capsys.readouterr().out
 
 
 def test_demo_balances_the_model_and_prints_its_figures(capsys):

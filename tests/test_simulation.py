@@ -213,17 +213,16 @@ def test_constant_rate_reaching_law_chatters_where_the_variable_power_law_does_n
     assert index(StandingGains.constant_rate()) > 5 * index(StandingGains())
 
 
-def test_largest_push_search_brackets_the_fall():
-    from scenarios.maxpush import largest_push
+def test_the_push_outcome_of_a_one_push_scenario():
+    """``push_outcome`` scales a one-push scenario's push (feet flat at 40 N, a fall at 600 N) and
+    refuses a scenario with two pushes (the robust maximum itself: tests/test_robust_maximum.py)."""
+    from scenarios.maxpush import FELL, FLAT, push_outcome
 
-    scenario = Scenario("search", pushes=(Push((80.0, 0.0, 0.0), 0.1, 0.1),), duration=1.0)
-    result = largest_push(scenario, low=40.0, high=600.0, tolerance=100.0, settle=1.0, log=lambda line: None)
-    assert result.survived is not None and result.fell is not None
-    assert 0 < result.fell - result.survived <= 100.0
-    assert (result.survived, False) in result.trials and (result.fell, True) in result.trials
+    outcome = push_outcome(Scenario("search", pushes=(Push((80.0, 0.0, 0.0), 0.1, 0.1),), duration=1.0), settle=1.0)
+    assert outcome(40.0) == FLAT and outcome(600.0) == FELL
     two = Scenario("two", pushes=(Push((60.0, 0.0, 0.0), 0.1, 0.1), Push((60.0, 0.0, 0.0), 0.5, 0.1)))
     with pytest.raises(ParameterError, match="one push"):
-        largest_push(two)
+        push_outcome(two)
     from scenarios.controllers import StandingGains
 
     with pytest.raises(ParameterError, match="reaching"):

@@ -1,0 +1,54 @@
+"""The robust maximum (issue 11, item 1) on synthetic survival functions: a non-monotonic one, where
+a bisection is misled, and the edge cases; each trial's outcome kept."""
+
+import numpy as np
+import pytest
+
+from scenarios.maxpush import FELL, FLAT, ROCKED, robust_maximum
+from wbc.errors import ParameterError
+
+
+def _huron_like(force: float) -> str:
+    """Survival as the thesis's controller shows it on HURON: recovers to 112 N, falls 113-125 N,
+    recovers 126-170 N by rocking on its toes, falls above."""
+    if force <= 112.0:
+        return FLAT
+    if force <= 125.0:
+        return FELL
+    return ROCKED if force <= 170.0 else FELL
+
+
+def _bisection(outcome, low, high, tolerance=2.0):
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        low, high = (low, middle) if outcome(middle) == FELL else (middle, high)
+    return low
+
+
+def test_the_robust_maximum_is_the_edge_below_the_first_fall_whatever_the_bracket():
+    for high in (200.0, 260.0):
+        result = robust_maximum(_huron_like, 40.0, high)
+        assert result.maximum == 112.0 and result.first_fall == 114.0 and result.flat_maximum == 112.0
+        assert result.islands == [130.0, 140.0, 150.0, 160.0, 170.0]  # the map shows the island
+        assert all(t.outcome == _huron_like(t.force_n) for t in result.trials)
+    # a bisection answers what its bracket leads it to: from 40-260 N it lands on the island
+    assert _bisection(_huron_like, 40.0, 260.0) > 150.0 and _bisection(_huron_like, 40.0, 200.0) < 113.0
+
+
+def test_every_force_up_to_the_maximum_on_the_grid_survived():
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        edge = rng.uniform(45.0, 190.0)
+        result = robust_maximum(lambda f: FLAT if f <= edge else FELL, 40.0, 200.0)
+        assert result.first_fall - result.maximum <= 2.0 + 1e-9 and result.maximum <= edge < result.first_fall
+        assert all(t.survived for t in result.trials if t.force_n <= result.maximum)
+
+
+def test_the_ends_and_the_arguments():
+    assert robust_maximum(lambda f: FELL, 40.0, 200.0).maximum is None
+    rocking = robust_maximum(lambda f: FLAT if f < 95.0 else (ROCKED if f < 150.0 else FELL), 40.0, 200.0)
+    assert rocking.flat_maximum == 90.0 and rocking.maximum == 148.0
+    always = robust_maximum(lambda f: FLAT, 40.0, 200.0)
+    assert always.maximum == 200.0 and always.first_fall is None and always.islands == []
+    with pytest.raises(ParameterError, match="fine <= min"):
+        robust_maximum(lambda f: FLAT, 40.0, 200.0, fine=5.0)
