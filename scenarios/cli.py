@@ -9,6 +9,8 @@ import os
 import sys
 import tempfile
 
+import numpy as np
+
 from wbc.errors import ParameterError, WbcError
 
 import robots
@@ -70,6 +72,42 @@ def _soak(args) -> int:
           f"wall {report['wall_seconds']:.0f} s")
     print(f"  {folder}/soak.json")
     return 1 if report["fell"] else 0
+
+
+def _sweep(args) -> int:
+    from .sweep import grid, maxima, sweep
+
+    def floats(text: str, option: str) -> list[float]:
+        try:
+            if ":" in text:
+                start, stop, step = (float(x) for x in text.split(":"))
+                if not step > 0:
+                    raise ValueError
+                return [float(x) for x in np.arange(start, stop + 1e-9, step)]
+            return [float(x) for x in text.split(",")]
+        except ValueError:
+            raise ParameterError(f"{option} takes START:STOP:STEP or a comma-separated list, got {text!r}") from None
+
+    directions = int(args.directions) if args.directions.isdigit() else floats(args.directions, "--directions")
+    if directions == 0:
+        raise ParameterError("--directions takes a count >= 1 of evenly spaced directions, or angles such as 0.0,90.0")
+    trials = grid(args.controllers.split(","), args.robots.split(","), directions, floats(args.forces, "--forces"),
+                  floats(args.heights, "--heights"), floats(args.durations, "--durations"), args.faults.split(","))
+    for trial in {(t.controller, t.fault): t for t in trials}.values():
+        trial.scenario()  # an unknown controller or fault: a named error before any trial runs
+    _writable_folder(os.path.join(args.out, "sweep"), "--out")
+    table = os.path.join(args.out, "sweep", "table.parquet")
+    where = args.scheduler or ("this process" if args.workers == 0 else f"a local cluster of {args.workers or os.cpu_count()} workers")
+    print(f"{len(trials)} trials on {where}; the table: {table} (a rerun skips the trials already in it)", flush=True)
+    out = sweep(trials, table, workers=args.workers, scheduler=args.scheduler, timeout_s=args.timeout)
+    failed = out[out["status"] != "ok"]
+    print(f"  {len(out)} trials in the table, {len(failed)} failed" + (f": {failed['error'].iloc[0]}" if len(failed) else ""))
+    summary = maxima(out)
+    summary.to_csv(os.path.join(args.out, "sweep", "maxima.csv"), index=False)
+    for row in summary.itertuples(index=False):
+        print(f"  {row.controller:20s} {row.robot:10s} {row.fault:10s} {row.direction_deg:6.1f} deg: robust maximum "
+              f"{_number(row.robust_maximum_n, 'g')} N (first fall {_number(row.first_fall_n, 'g')} N)")
+    return 0
 
 
 def _list(args) -> int:
@@ -313,6 +351,21 @@ def build_parser() -> argparse.ArgumentParser:
     maxpush.add_argument("--settle", type=float, default=2.0, help="simulated seconds after the push [s]")
     maxpush.add_argument("--out", default="out")
     maxpush.set_defaults(func=_maxpush)
+    sweep = sub.add_parser("sweep", help="push-survival sweep: controllers x robots x directions x forces x faults, "
+                                          "on dask (scenarios/sweep.py)")
+    sweep.add_argument("--controllers", default="approach2", help="comma-separated, of scenarios.sweep.CONTROLLERS")
+    sweep.add_argument("--robots", default="huron")
+    sweep.add_argument("--directions", default="16", help="a count of evenly spaced directions, or angles [deg]")
+    sweep.add_argument("--forces", default="20:200:10", help="START:STOP:STEP or a list [N]")
+    sweep.add_argument("--heights", default="0.1", help="push heights above the hip [m]")
+    sweep.add_argument("--durations", default="0.1", help="push durations [s]")
+    sweep.add_argument("--faults", default="none", help="comma-separated, of scenarios.sweep.FAULTS")
+    sweep.add_argument("--workers", type=int, default=None,
+                       help="worker processes of the embedded LocalCluster (default: one per core; 0: this process)")
+    sweep.add_argument("--scheduler", default=None, metavar="tcp://HOST:8786", help="an existing dask scheduler")
+    sweep.add_argument("--timeout", type=float, default=300.0, help="wall seconds a trial may take before it fails")
+    sweep.add_argument("--out", default="out", help="output directory (the table in OUT/sweep/)")
+    sweep.set_defaults(func=_sweep)
     soak = sub.add_parser("soak", help="a long run of random pushes: falls, recoveries, foot creep, memory")
     soak.add_argument("--duration", type=float, default=60.0, help="simulated seconds (default 60)")
     soak.add_argument("--seed", type=int, default=0, help="the pushes' seed")

@@ -23,8 +23,9 @@ from .scenario import RunResult, Scenario, run
 
 #: The largest push (0.1 s, 0.1 m above the hip) that HURON's standing controller (approach 2,
 #: hqp) survives together with every smaller one on a 10 N grid from 20 N, per push direction
-#: [deg from +x, towards +y]; measured with an ascending grid on 2026-12-15 (the next 10 N fell).
-STANDING_MAX_N = {"huron": {0: 110, 45: 150, 90: 120, 135: 80, 180: 50, 225: 70, 270: 130, 315: 150}}
+#: [deg from +x, towards +y]; measured with ``wbc sweep --directions 8 --forces 20:160:10`` on
+#: 2026-12-15, the soles friction-anchored (the next 10 N fell).
+STANDING_MAX_N = {"huron": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140}}
 
 RECOVERED_M = 2e-3  # the CoM back within this of its reference [m]
 

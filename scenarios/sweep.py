@@ -1,0 +1,196 @@
+"""Push-survival sweeps (issue 11, items 2–3): controllers × robots × push directions × heights ×
+durations × forces × faults, every trial an independent simulation, the results in a table that a
+rerun resumes.
+
+A trial is one push (from 1 s, at ``height`` above the hip) on one controller and robot, run 2 s
+past the push. Its row holds the trial's fields, whether it fell and how it survived (feet flat,
+rocked, a step), the peaks, and ``status`` ("ok", or "failed" with the error after one retry).
+The table (Parquet) is sorted by the trial's key, so it is the same whatever the number of
+workers: the trials are deterministic (no noise) and share nothing; only ``wall_s`` differs.
+
+Executors: in-process (``workers=0``), an embedded ``dask.distributed.LocalCluster`` (one worker
+process per core), or an existing scheduler (``scheduler="tcp://HOST:8786"``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import asdict, dataclass
+from typing import Callable, Iterable
+
+from wbc.errors import ParameterError
+from wbc.sim import Faults, Push
+
+from .controllers import StandingGains
+from .maxpush import FELL, FLAT, ROCKED, STEPPED
+from .scenario import Scenario, run
+
+#: The controllers a sweep knows: name → the Scenario options that make it.
+CONTROLLERS = {
+    "approach2": {"approach": 2, "solver": "hqp"},
+    "approach1": {"approach": 1, "solver": "hqp"},
+    "approach2-nullspace": {"approach": 2, "solver": "nullspace"},
+    "abdallah-goswami": {"approach": 1, "gains": StandingGains.abdallah_goswami()},
+    "lqr": {"controller": "lqr"},
+    "stephens": {"controller": "stephens"},
+    "stepping": {"controller": "stepping"},
+}
+
+#: The faults a sweep knows, by name (the Reliability issue's, :class:`wbc.sim.Faults`).
+FAULTS = {
+    "none": Faults(),
+    "mass+10%": Faults(mass_scale=1.1),
+    "mass-10%": Faults(mass_scale=0.9),
+    "delay2": Faults(sensor_delay=2),
+    "friction0.5": Faults(joint_friction=0.5),
+}
+
+SETTLE = 2.0  # s of simulation after the push
+KEY = ("controller", "robot", "fault", "direction_deg", "height_m", "duration_s", "force_n")
+
+
+@dataclass(frozen=True)
+class Trial:
+    controller: str
+    robot: str
+    fault: str
+    direction_deg: float
+    height_m: float
+    duration_s: float
+    force_n: float
+
+    @property
+    def key(self) -> tuple:
+        return tuple(getattr(self, name) for name in KEY)
+
+    def scenario(self) -> Scenario:
+        if self.controller not in CONTROLLERS:
+            raise ParameterError(f"unknown controller {self.controller!r}; a sweep knows {sorted(CONTROLLERS)}")
+        if self.fault not in FAULTS:
+            raise ParameterError(f"unknown fault {self.fault!r}; a sweep knows {sorted(FAULTS)}")
+        angle = math.radians(self.direction_deg)
+        push = Push((self.force_n * math.cos(angle), self.force_n * math.sin(angle), 0.0), 1.0, self.duration_s,
+                    height=self.height_m)
+        return Scenario("sweep", robot=self.robot, pushes=(push,), duration=1.0 + self.duration_s + SETTLE,
+                        faults=FAULTS[self.fault], **CONTROLLERS[self.controller])
+
+
+def grid(controllers: Iterable[str], robots: Iterable[str], directions: int | Iterable[float],
+         forces: Iterable[float], heights: Iterable[float] = (0.1,), durations: Iterable[float] = (0.1,),
+         faults: Iterable[str] = ("none",)) -> list[Trial]:
+    """Every combination; ``directions`` a count of evenly spaced horizontal directions (16 by
+    default in the CLI, 0° forward, 90° to the left) or the angles themselves [deg]."""
+    angles = ([360.0 * k / directions for k in range(directions)] if isinstance(directions, int)
+              else [float(a) for a in directions])
+    return [Trial(c, r, f, a, float(h), float(d), float(force)) for c in controllers for r in robots for f in faults
+            for a in angles for h in heights for d in durations for force in forces]
+
+
+def run_trial(trial: Trial, timeout_s: float | None = None) -> dict:
+    """One trial's row (raises on a bad trial or a timeout: :func:`attempt` retries and records)."""
+    started = time.perf_counter()
+
+    def guard(t: float) -> None:
+        if timeout_s is not None and time.perf_counter() - started > timeout_s:
+            raise TimeoutError(f"trial ran over {timeout_s} s of wall time at t = {t:.2f} s")
+
+    m = run(trial.scenario(), on_step=guard).metrics
+    outcome = FELL if m["fell"] else STEPPED if m.get("steps_taken") else ROCKED if m["cop_at_edge_s"] > 0 else FLAT
+    return {**asdict(trial), "status": "ok", "error": "", "fell": bool(m["fell"]), "outcome": outcome,
+            "cop_peak_m": m["cop_peak_m"], "cop_peak_y_m": m["cop_peak_y_m"], "recovery_time_s": m["recovery_time_s"],
+            "steps_taken": int(m.get("steps_taken") or 0), "attempts": 1, "wall_s": time.perf_counter() - started}
+
+
+def attempt(trial: Trial, runner: Callable = run_trial, timeout_s: float | None = None) -> dict:
+    """``runner(trial, timeout_s)``, once more if it raises; a trial that fails twice is a row with
+    status "failed" and its error, never lost."""
+    error = None
+    for tries in (1, 2):
+        try:
+            row = runner(trial, timeout_s)
+            row["attempts"] = tries
+            return row
+        except Exception as exc:  # a crash or a timeout: retried once, then recorded
+            error = f"{type(exc).__name__}: {exc}"
+    return {**asdict(trial), "status": "failed", "error": error, "fell": None, "outcome": "", "cop_peak_m": None,
+            "cop_peak_y_m": None, "recovery_time_s": None, "steps_taken": 0, "attempts": 2, "wall_s": 0.0}
+
+
+def _load(path: str):
+    import pandas as pd
+
+    return pd.read_parquet(path) if os.path.exists(path) else None
+
+
+def sweep(trials: list[Trial], table: str, workers: int | None = None, scheduler: str | None = None,
+          timeout_s: float | None = 300.0, runner: Callable | None = None, progress: bool = True):
+    """Run the trials not in ``table`` yet (a Parquet file, resumed), add their rows, write it back
+    sorted by the key, and return it (a pandas DataFrame). ``workers=0`` runs in this process;
+    otherwise on ``scheduler``, or on an embedded LocalCluster of ``workers`` processes (default:
+    one per core)."""
+    import pandas as pd
+    from tqdm import tqdm
+
+    previous = _load(table)
+    done = set() if previous is None else {tuple(row) for row in previous[list(KEY)].itertuples(index=False)}
+    todo = [t for t in trials if t.key not in done]
+    rows = []
+    bar = tqdm(total=len(todo), desc="trials", unit="trial", disable=not progress)
+    if todo and workers == 0 and scheduler is None:
+        for trial in todo:
+            rows.append(attempt(trial, runner or run_trial, timeout_s))
+            bar.update(1)
+    elif todo:
+        from dask.distributed import Client, LocalCluster, as_completed
+
+        cluster = None
+        if scheduler is None:
+            cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+        with Client(scheduler or cluster) as client:
+            # dask's own retry covers a worker process that dies; attempt() covers a trial that raises
+            futures = [client.submit(attempt, t, runner or run_trial, timeout_s, retries=1, pure=False) for t in todo]
+            for future in as_completed(futures):
+                try:
+                    rows.append(future.result())
+                except Exception as exc:  # the worker died twice: recorded, not lost
+                    trial = todo[futures.index(future)]
+                    rows.append({**attempt(trial, _dead(exc)), "attempts": 2})
+                bar.update(1)
+        if cluster is not None:
+            cluster.close()
+    bar.close()
+    frames = [frame for frame in (previous, pd.DataFrame(rows) if rows else None) if frame is not None]
+    out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(KEY))
+    out = out.sort_values(list(KEY)).reset_index(drop=True)
+    os.makedirs(os.path.dirname(os.path.abspath(table)), exist_ok=True)
+    out.to_parquet(table, index=False)
+    return out
+
+
+def _dead(exc: Exception) -> Callable:
+    def runner(trial: Trial, timeout_s: float | None) -> dict:
+        raise RuntimeError(f"the worker running it died twice: {exc}")
+
+    return runner
+
+
+def maxima(table):
+    """Per controller, robot, fault, direction, height and duration: the robust maximum over the
+    table's forces (the largest force below which every force of the grid survived; None if the
+    smallest fell) and the first fall; failed trials count as unknown and stop the count."""
+    import pandas as pd
+
+    group = [name for name in KEY if name != "force_n"]
+    rows = []
+    for key, trials in table.sort_values("force_n").groupby(group, sort=True):
+        maximum, first_fall = None, None
+        for force, fell, status in zip(trials["force_n"], trials["fell"], trials["status"]):
+            if status != "ok" or fell:
+                first_fall = force if status == "ok" else None
+                break
+            maximum = force
+        rows.append({**dict(zip(group, key)), "robust_maximum_n": maximum, "first_fall_n": first_fall})
+    return pd.DataFrame(rows).astype(object).where(lambda frame: frame.notna(), None)

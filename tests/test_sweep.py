@@ -1,0 +1,84 @@
+"""Sweeps (issue 11, items 2–3): the grid, a rerun that resumes, a crashed trial retried once and
+recorded, and a 2-worker dask LocalCluster giving the single-process table."""
+
+import numpy as np
+import pytest
+
+from scenarios.sweep import KEY, Trial, attempt, grid, sweep
+
+
+def _fake(calls):
+    def runner(trial, timeout_s):
+        calls.append(trial.key)
+        return {**{name: getattr(trial, name) for name in KEY}, "status": "ok", "error": "", "fell": trial.force_n > 100,
+                "outcome": "fell" if trial.force_n > 100 else "feet flat", "cop_peak_m": None, "cop_peak_y_m": None,
+                "recovery_time_s": None, "steps_taken": 0, "attempts": 1, "wall_s": 0.0}
+
+    return runner
+
+
+def test_the_grid_has_every_combination():
+    trials = grid(["approach2", "lqr"], ["huron"], 16, [40.0, 80.0], heights=(0.1, 0.2), faults=("none", "delay2"))
+    assert len(trials) == 2 * 16 * 2 * 2 * 2 and len({t.key for t in trials}) == len(trials)
+    assert sorted({t.direction_deg for t in trials})[:3] == [0.0, 22.5, 45.0]
+    with pytest.raises(Exception, match="unknown controller 'best'"):
+        Trial("best", "huron", "none", 0.0, 0.1, 0.1, 40.0).scenario()
+
+
+def test_a_rerun_runs_only_the_trials_not_in_the_table(tmp_path):
+    table = str(tmp_path / "table.parquet")
+    calls = []
+    first = grid(["approach2"], ["huron"], [0.0, 90.0], [40.0])
+    sweep(first, table, workers=0, runner=_fake(calls), progress=False)
+    assert len(calls) == 2
+    more = grid(["approach2"], ["huron"], [0.0, 90.0], [40.0, 120.0])
+    out = sweep(more, table, workers=0, runner=_fake(calls), progress=False)
+    assert len(calls) == 4 and set(calls[2:]) == {t.key for t in more} - {t.key for t in first}
+    assert len(out) == 4 and list(out["force_n"]) == [40.0, 120.0, 40.0, 120.0]  # sorted by the key
+    assert list(out["fell"]) == [False, True, False, True]
+
+
+def test_a_crashed_trial_is_retried_once_and_then_recorded():
+    trial = Trial("approach2", "huron", "none", 0.0, 0.1, 0.1, 40.0)
+    failures = []
+
+    def flaky(t, timeout_s):
+        if not failures:
+            failures.append(1)
+            raise RuntimeError("the simulator crashed")
+        return _fake([])(t, timeout_s)
+
+    row = attempt(trial, flaky)
+    assert row["status"] == "ok" and row["attempts"] == 2
+
+    def broken(t, timeout_s):
+        raise RuntimeError("the simulator crashed again")
+
+    row = attempt(trial, broken)
+    assert row["status"] == "failed" and row["attempts"] == 2 and "crashed again" in row["error"]
+    # a real trial that cannot run: named in its row
+    row = attempt(Trial("approach2", "nosuch", "none", 0.0, 0.1, 0.1, 40.0))
+    assert row["status"] == "failed" and "nosuch" in row["error"]
+
+
+def test_two_dask_workers_give_the_single_process_table(tmp_path):
+    trials = grid(["approach2"], ["huron"], [0.0, 180.0], [40.0])  # 50 N is the backward maximum
+    alone = sweep(trials, str(tmp_path / "alone.parquet"), workers=0, progress=False)
+    cluster = sweep(trials, str(tmp_path / "cluster.parquet"), workers=2, progress=False)
+    assert list(alone["status"]) == ["ok", "ok"]
+    columns = [c for c in alone.columns if c != "wall_s"]  # the wall time is the machine's, not the result
+    assert alone[columns].equals(cluster[columns])
+    assert not alone["fell"].any() and np.all(alone["cop_peak_m"] > 0)
+
+
+def test_the_cli_sweeps_resumes_and_names_a_bad_controller(tmp_path, capsys):
+    from scenarios.cli import main
+
+    argv = ["sweep", "--controllers", "approach2", "--directions", "0.0", "--forces", "40", "--workers", "0",
+            "--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert "0.0 deg: robust maximum 40 N (first fall n/a N)" in capsys.readouterr().out
+    assert main(argv) == 0 and "1 trials in the table" in capsys.readouterr().out  # nothing rerun
+    assert (tmp_path / "sweep" / "maxima.csv").exists()
+    assert main(["sweep", "--controllers", "best", "--out", str(tmp_path)]) == 2
+    assert "unknown controller 'best'" in capsys.readouterr().err
