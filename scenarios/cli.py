@@ -76,6 +76,7 @@ def _soak(args) -> int:
 
 def _sweep(args) -> int:
     from .sweep import grid, maxima, sweep
+    from .sweep_plots import polar_plot, survival_maps, with_bounds
 
     def floats(text: str, option: str) -> list[float]:
         try:
@@ -102,11 +103,15 @@ def _sweep(args) -> int:
     out = sweep(trials, table, workers=args.workers, scheduler=args.scheduler, timeout_s=args.timeout)
     failed = out[out["status"] != "ok"]
     print(f"  {len(out)} trials in the table, {len(failed)} failed" + (f": {failed['error'].iloc[0]}" if len(failed) else ""))
-    summary = maxima(out)
-    summary.to_csv(os.path.join(args.out, "sweep", "maxima.csv"), index=False)
+    folder = os.path.join(args.out, "sweep")
+    summary = with_bounds(maxima(out))
+    summary.to_csv(os.path.join(folder, "maxima.csv"), index=False)
     for row in summary.itertuples(index=False):
         print(f"  {row.controller:20s} {row.robot:10s} {row.fault:10s} {row.direction_deg:6.1f} deg: robust maximum "
-              f"{_number(row.robust_maximum_n, 'g')} N (first fall {_number(row.first_fall_n, 'g')} N)")
+              f"{_number(row.robust_maximum_n, 'g')} N (first fall {_number(row.first_fall_n, 'g')} N), "
+              f"{_number(row.of_bound, '.2f')} of the LIPM ankle bound {row.ankle_bound_ns:.1f} N s")
+    pictures = [polar_plot(summary, os.path.join(folder, "polar.png"))] + survival_maps(out, folder)
+    print(f"  {os.path.join(folder, 'maxima.csv')}; pictures: {', '.join(os.path.basename(p) for p in pictures)}")
     return 0
 
 

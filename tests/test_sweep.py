@@ -82,3 +82,24 @@ def test_the_cli_sweeps_resumes_and_names_a_bad_controller(tmp_path, capsys):
     assert (tmp_path / "sweep" / "maxima.csv").exists()
     assert main(["sweep", "--controllers", "best", "--out", str(tmp_path)]) == 2
     assert "unknown controller 'best'" in capsys.readouterr().err
+
+
+def test_the_ankle_bound_and_the_pictures(tmp_path):
+    from scenarios.sweep import maxima
+    from scenarios.sweep_plots import ankle_bound_ns, polar_plot, survival_maps, with_bounds
+    from wbc.balance import distance_to_edge
+
+    square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    assert distance_to_edge(np.zeros(2), np.array([1.0, 0.0]), square) == pytest.approx(1.0)
+    assert distance_to_edge(np.zeros(2), np.array([1.0, 1.0]), square) == pytest.approx(np.sqrt(2))
+    assert distance_to_edge(np.array([0.5, 0.0]), np.array([-1.0, 0.0]), square) == pytest.approx(1.5)
+    assert ankle_bound_ns("huron", 0.0) == pytest.approx(24.0, rel=0.05)  # the m ω (x_toe − x_CoM)
+    calls = []
+    trials = grid(["approach2"], ["huron"], 4, [40.0, 80.0, 120.0])
+    table = sweep(trials, str(tmp_path / "t.parquet"), workers=0, runner=_fake(calls), progress=False)
+    summary = with_bounds(maxima(table))
+    assert list(summary["robust_maximum_n"]) == [80.0] * 4 and list(summary["first_fall_n"]) == [120.0] * 4
+    assert np.allclose(summary["robust_impulse_ns"], 8.0)
+    assert summary["of_bound"].iloc[0] == pytest.approx(8.0 / ankle_bound_ns("huron", 0.0))
+    paths = [polar_plot(summary, str(tmp_path / "polar.png"))] + survival_maps(table, str(tmp_path))
+    assert all((tmp_path / p.split("/")[-1]).stat().st_size > 1000 for p in paths) and len(paths) == 2

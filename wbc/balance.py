@@ -116,6 +116,28 @@ def polygon_centroid(polygon: np.ndarray) -> np.ndarray:
     return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * area)
 
 
+def distance_to_edge(point: np.ndarray, direction: np.ndarray, polygon: np.ndarray) -> float:
+    """How far the boundary of ``polygon`` (convex, k x 2) is from ``point`` (inside it) along the
+    horizontal ``direction`` [m]: the ray point + t d meets an edge at the smallest t ≥ 0."""
+    d = np.asarray(direction, float)[:2]
+    if not np.linalg.norm(d) > 0:
+        raise ParameterError("distance_to_edge needs a non-zero direction")
+    d = d / np.linalg.norm(d)
+    px, py = float(point[0]), float(point[1])
+    best = math.inf
+    for (ax, ay), (bx, by) in _edges(polygon):
+        ex, ey = bx - ax, by - ay
+        den = d[0] * ey - d[1] * ex
+        if abs(den) < 1e-12:  # the ray runs along this edge
+            continue
+        wx, wy = ax - px, ay - py
+        t = (wx * ey - wy * ex) / den
+        s = (wx * d[1] - wy * d[0]) / den
+        if t >= 0.0 and -1e-12 <= s <= 1.0 + 1e-12:
+            best = min(best, t)
+    return best
+
+
 def _edges(polygon: np.ndarray) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     corners = [(float(x), float(y)) for x, y in np.asarray(polygon, float)[:, :2]]
     return list(zip(corners, corners[1:] + corners[:1]))

@@ -1,0 +1,99 @@
+"""The sweep's pictures (issue 11, item 4): a polar plot of the robust maximum impulse per push
+direction, one curve per controller, beside the linear inverted pendulum's ankle-strategy bound
+in that direction; a survival map (direction × force) per controller."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import robots  # noqa: E402
+from wbc import ModelState  # noqa: E402
+from wbc.balance import GRAVITY, distance_to_edge, support_polygon  # noqa: E402
+
+OUTCOME_COLOURS = {"feet flat": 0, "feet rocked": 1, "stepped": 2, "fell": 3}
+
+
+def ankle_bound_ns(robot_name: str, direction_deg: float) -> float:
+    """m ω d [N s]: the largest impulse the linear inverted pendulum absorbs with its CoP at the
+    support's edge, d the distance from the CoM's ground point to that edge along the push, in the
+    robot's nominal stance (the push taken as an impulse on the CoM, its moment left out)."""
+    robot = robots.load(robot_name)
+    q = robot.nominal_configuration()
+    state = ModelState(robot).update(q, np.zeros(robot.nv))
+    polygon = support_polygon(robot.sole_corners(q)[:, :2])
+    angle = math.radians(direction_deg)
+    d = distance_to_edge(state.com[:2], np.array([math.cos(angle), math.sin(angle)]), polygon)
+    return float(robot.mass * math.sqrt(GRAVITY / state.com[2]) * d)
+
+
+def with_bounds(maxima):
+    """The maxima table with the impulses: the robust maximum's, the ankle bound's, and their ratio."""
+    out = maxima.copy()
+    bounds = {}
+    for robot, direction in {(r, a) for r, a in zip(out["robot"], out["direction_deg"])}:
+        bounds[(robot, direction)] = ankle_bound_ns(robot, direction)
+    out["robust_impulse_ns"] = [None if m is None else m * d for m, d in zip(out["robust_maximum_n"], out["duration_s"])]
+    out["ankle_bound_ns"] = [bounds[(r, a)] for r, a in zip(out["robot"], out["direction_deg"])]
+    out["of_bound"] = [None if i is None else i / b for i, b in zip(out["robust_impulse_ns"], out["ankle_bound_ns"])]
+    return out
+
+
+def polar_plot(maxima, path: str) -> str:
+    """Robust maximum impulse per direction, a curve per (controller, robot, fault, height,
+    duration), with each robot's ankle bound dashed."""
+    fig = plt.figure(figsize=(6.5, 6.5))
+    ax = fig.add_subplot(projection="polar")
+    group = ["controller", "robot", "fault", "height_m", "duration_s"]
+    for key, rows in maxima.groupby(group, sort=True):
+        rows = rows.sort_values("direction_deg")
+        angles = np.radians(list(rows["direction_deg"]) + [rows["direction_deg"].iloc[0]])
+        values = [0.0 if v is None else v for v in rows["robust_impulse_ns"]]
+        ax.plot(angles, values + values[:1], marker="o", lw=1.4, label=f"{key[0]} ({key[1]}, {key[2]})")
+    for robot, rows in maxima.groupby("robot", sort=True):
+        rows = rows.drop_duplicates("direction_deg").sort_values("direction_deg")
+        angles = np.radians(list(rows["direction_deg"]) + [rows["direction_deg"].iloc[0]])
+        bound = list(rows["ankle_bound_ns"])
+        ax.plot(angles, bound + bound[:1], "k--", lw=1.0, label=f"LIPM ankle bound ({robot})")
+    ax.set_theta_zero_location("N")  # forward up
+    ax.set_title("robust maximum impulse [N s] per push direction (0° forward, 90° left)", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.1, -0.12))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def survival_maps(table, folder: str) -> list[str]:
+    """One map per (controller, robot, fault): push direction × force, coloured by outcome."""
+    from matplotlib.colors import ListedColormap
+
+    colours = ListedColormap(["tab:green", "gold", "tab:blue", "tab:red"])
+    paths = []
+    for (controller, robot, fault), rows in table[table["status"] == "ok"].groupby(["controller", "robot", "fault"]):
+        directions = sorted(rows["direction_deg"].unique())
+        forces = sorted(rows["force_n"].unique())
+        grid = np.full((len(forces), len(directions)), np.nan)
+        for d, f, outcome in zip(rows["direction_deg"], rows["force_n"], rows["outcome"]):
+            grid[forces.index(f), directions.index(d)] = OUTCOME_COLOURS[outcome]
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.imshow(grid, origin="lower", aspect="auto", cmap=colours, vmin=-0.5, vmax=3.5,
+                  extent=(-0.5, len(directions) - 0.5, -0.5, len(forces) - 0.5))
+        ax.set_xticks(range(len(directions)), [f"{d:g}" for d in directions], fontsize=7)
+        ax.set_yticks(range(len(forces)), [f"{f:g}" for f in forces], fontsize=7)
+        ax.set_xlabel("push direction [deg] (0 forward, 90 left)")
+        ax.set_ylabel("push force [N]")
+        ax.set_title(f"{controller} on {robot}, fault {fault}: green flat, yellow rocked, blue stepped, red fell",
+                     fontsize=8)
+        fig.tight_layout()
+        path = os.path.join(folder, f"survival-{controller}-{robot}-{fault}.png")
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
