@@ -76,7 +76,7 @@ def _soak(args) -> int:
 
 def _sweep(args) -> int:
     from .sweep import grid, maxima, sweep
-    from .sweep_plots import polar_plot, survival_maps, with_bounds
+    from .sweep_plots import fig41, polar_plot, survival_maps, with_bounds
 
     def floats(text: str, option: str) -> list[float]:
         try:
@@ -111,6 +111,7 @@ def _sweep(args) -> int:
               f"{_number(row.robust_maximum_n, 'g')} N (first fall {_number(row.first_fall_n, 'g')} N), "
               f"{_number(row.of_bound, '.2f')} of the LIPM ankle bound {row.ankle_bound_ns:.1f} N s")
     pictures = [polar_plot(summary, os.path.join(folder, "polar.png"))] + survival_maps(out, folder)
+    pictures += [p for p in [fig41(summary, os.path.join(folder, "fig41.png"))] if p]
     print(f"  {os.path.join(folder, 'maxima.csv')}; pictures: {', '.join(os.path.basename(p) for p in pictures)}")
     return 0
 

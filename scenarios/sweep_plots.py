@@ -97,3 +97,34 @@ def survival_maps(table, folder: str) -> list[str]:
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+#: The thesis's Fig. 41, forward on HURON: 117 N for its approach 2, and 52 %, 113 % and 134 %
+#: above Abdallah–Goswami, the LQR and Stephens (Sec. 5.3.2) [N].
+THESIS_FIG41 = {"approach2": 117.0, "abdallah-goswami": 117.0 / 1.52, "lqr": 117.0 / 2.13, "stephens": 117.0 / 2.34}
+
+
+def fig41(maxima, path: str) -> str | None:
+    """The thesis's Fig. 41 from a sweep: the forward robust maximum per controller (HURON, no
+    fault, the first height and duration swept) beside the thesis's; None if the sweep has no
+    forward HURON trials."""
+    rows = maxima[(maxima["direction_deg"] == 0.0) & (maxima["robot"] == "huron") & (maxima["fault"] == "none")]
+    if rows.empty:
+        return None
+    rows = rows[(rows["height_m"] == rows["height_m"].min()) & (rows["duration_s"] == rows["duration_s"].min())]
+    names = list(rows["controller"])
+    here = [0.0 if m is None else m for m in rows["robust_maximum_n"]]
+    thesis = [THESIS_FIG41.get(name, np.nan) for name in names]
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    ax.bar(x - 0.2, here, 0.4, label="here: robust maximum (sweep)")
+    ax.bar(x + 0.2, thesis, 0.4, label="thesis, Fig. 41")
+    ax.set_xticks(x, names, fontsize=8)
+    ax.set_ylabel("largest forward push survived [N]")
+    ax.set_title("HURON, 0.1 s push at 0.1 m above the hip, forward", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -86,7 +86,7 @@ def test_the_cli_sweeps_resumes_and_names_a_bad_controller(tmp_path, capsys):
 
 def test_the_ankle_bound_and_the_pictures(tmp_path):
     from scenarios.sweep import maxima
-    from scenarios.sweep_plots import ankle_bound_ns, polar_plot, survival_maps, with_bounds
+    from scenarios.sweep_plots import ankle_bound_ns, fig41, polar_plot, survival_maps, with_bounds
     from wbc.balance import distance_to_edge
 
     square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
@@ -101,5 +101,7 @@ def test_the_ankle_bound_and_the_pictures(tmp_path):
     assert list(summary["robust_maximum_n"]) == [80.0] * 4 and list(summary["first_fall_n"]) == [120.0] * 4
     assert np.allclose(summary["robust_impulse_ns"], 8.0)
     assert summary["of_bound"].iloc[0] == pytest.approx(8.0 / ankle_bound_ns("huron", 0.0))
-    paths = [polar_plot(summary, str(tmp_path / "polar.png"))] + survival_maps(table, str(tmp_path))
-    assert all((tmp_path / p.split("/")[-1]).stat().st_size > 1000 for p in paths) and len(paths) == 2
+    paths = [polar_plot(summary, str(tmp_path / "polar.png")), fig41(summary, str(tmp_path / "fig41.png"))]
+    paths += survival_maps(table, str(tmp_path))
+    assert all((tmp_path / p.split("/")[-1]).stat().st_size > 1000 for p in paths) and len(paths) == 3
+    assert fig41(summary[summary["direction_deg"] != 0.0], str(tmp_path / "none.png")) is None
