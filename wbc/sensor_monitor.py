@@ -22,15 +22,15 @@ class SensorMonitor:
     """Checks each foot's raw reading (:attr:`FootReading.raw`) every control step."""
 
     def __init__(self) -> None:
-        self._previous: dict[str, np.ndarray] = {}
+        self._previous: dict[str, bytes] = {}  # each foot's last raw reading, as its bytes
         self._good: dict[str, FootReading] = {}
         self._last_cop = np.zeros(3)
         self.substituted_steps: dict[str, int] = {}
 
     @staticmethod
-    def failed(raw: np.ndarray, previous: np.ndarray | None) -> bool:
+    def failed(raw: np.ndarray, previous: bytes | None) -> bool:
         """A reading is a failed sensor's if it is exactly zero or repeats the last one to the bit."""
-        return not raw.any() or (previous is not None and np.array_equal(raw, previous))
+        return not raw.any() or raw.tobytes() == previous
 
     def check(self, measurement: Measurement) -> Measurement:
         """The measurement, with a failed sensor's foot replaced by its last good reading."""
@@ -41,7 +41,7 @@ class SensorMonitor:
                 feet[side] = foot
                 continue
             failed = self.failed(foot.raw, self._previous.get(side))
-            self._previous[side] = foot.raw.copy()
+            self._previous[side] = foot.raw.tobytes()
             if failed and side in self._good:
                 feet[side] = self._good[side]
                 substituted.append(side)

@@ -376,7 +376,7 @@ class PybulletSim:
             mass, com = inertia[side]
             force, torque = ground_wrench(reading.position, reading.force, reading.torque, mass, com, GRAVITY)
             feet[side] = FootReading(reading.position, force, torque, bool(force[2] > contact_threshold),
-                                     raw=np.r_[reading.force, reading.torque])
+                                     raw=np.concatenate((reading.force, reading.torque)))
         measurement = Measurement.from_feet(feet, self._last_cop)
         self._last_cop = measurement.cop
         return measurement
