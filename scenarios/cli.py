@@ -60,7 +60,8 @@ def _soak(args) -> int:
     with open(os.path.join(folder, "soak.json"), "w") as f:
         json.dump(report, f, indent=2)
     status = f"FELL ({report['fall_reason']})" if report["fell"] else "stood"
-    print(f"  {status}; {report['recovered']} of {report['pushes']} pushes recovered (CoM within "
+    print(f"  {status}; {report['recovered']} of {report['pushes']} pushes recovered ({report['pushes_scheduled']} "
+          f"scheduled; CoM within "
           f"{RECOVERED_M * 1e3:.0f} mm of its reference before the next), slowest {_number(report['recovery_s_max'], '.2f')} s, "
           f"largest CoM error just before a push {_number(report['com_error_before_next_mm_max'], '.2f')} mm")
     creep = ", ".join(f"{c:.2f}" for c in report["sole_creep_mm"])
@@ -84,7 +85,8 @@ def _sweep(args) -> int:
                 start, stop, step = (float(x) for x in text.split(":"))
                 if not step > 0:
                     raise ValueError
-                return [float(x) for x in np.arange(start, stop + 1e-9, step)]
+                count = int(math.floor((stop - start) / step + 1e-9)) + 1
+                return [round(start + k * step, 9) for k in range(count)]  # keys that a rerun meets again
             return [float(x) for x in text.split(",")]
         except ValueError:
             raise ParameterError(f"{option} takes START:STOP:STEP or a comma-separated list, got {text!r}") from None
@@ -94,8 +96,8 @@ def _sweep(args) -> int:
         raise ParameterError("--directions takes a count >= 1 of evenly spaced directions, or angles such as 0.0,90.0")
     trials = grid(args.controllers.split(","), args.robots.split(","), directions, floats(args.forces, "--forces"),
                   floats(args.heights, "--heights"), floats(args.durations, "--durations"), args.faults.split(","))
-    for trial in {(t.controller, t.fault): t for t in trials}.values():
-        trial.scenario()  # an unknown controller or fault: a named error before any trial runs
+    for trial in {(t.controller, t.robot, t.fault, t.height_m, t.duration_s): t for t in trials}.values():
+        trial.scenario()  # an unknown controller, robot or fault, a bad height or duration: named before any runs
     _writable_folder(os.path.join(args.out, "sweep"), "--out")
     table = os.path.join(args.out, "sweep", "table.parquet")
     where = args.scheduler or ("this process" if args.workers == 0 else f"a local cluster of {args.workers or os.cpu_count()} workers")
@@ -361,7 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
                                           "on dask (scenarios/sweep.py)")
     sweep.add_argument("--controllers", default="approach2", help="comma-separated, of scenarios.sweep.CONTROLLERS")
     sweep.add_argument("--robots", default="huron")
-    sweep.add_argument("--directions", default="16", help="a count of evenly spaced directions, or angles [deg]")
+    sweep.add_argument("--directions", default="16",
+                       help="a count of evenly spaced directions (16), or angles with a point or a comma (90.0; 0,90) [deg]")
     sweep.add_argument("--forces", default="20:200:10", help="START:STOP:STEP or a list [N]")
     sweep.add_argument("--heights", default="0.1", help="push heights above the hip [m]")
     sweep.add_argument("--durations", default="0.1", help="push durations [s]")

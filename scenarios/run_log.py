@@ -38,7 +38,13 @@ class Column:
         that the unfilled rows are freed)."""
         if self.data is None:
             return np.zeros((0,))
-        return self.data if self.size == self.capacity else self.data[: self.size].copy()
+        if self.size == self.capacity:
+            return self.data
+        rows = self.data[: self.size].copy()
+        if self.path is not None:  # the file holds the rows filled, as the array does
+            np.save(self.path, rows)
+        self.data, self.capacity = rows, self.size
+        return rows
 
 
 class RunLog(dict):

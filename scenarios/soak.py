@@ -107,7 +107,7 @@ def soak_report(result: RunResult, memory: list[tuple[float, int]]) -> dict:
     times = [s for s, _ in memory]
     return {
         "fell": result.metrics["fell"], "fall_reason": result.metrics["fall_reason"],
-        "sim_seconds": result.metrics["sim_seconds"], "pushes": len(recoveries),
+        "sim_seconds": result.metrics["sim_seconds"], "pushes": len(recoveries), "pushes_scheduled": len(pushes),
         "recovered": sum(r["recovered"] for r in recoveries),
         "recovery_s_max": max((r["recovery_s"] for r in recoveries if r["recovered"]), default=None),
         "com_error_before_next_mm_max": max((r["com_error_before_next_mm"] for r in recoveries), default=None),

@@ -134,45 +134,58 @@ def sweep(trials: list[Trial], table: str, workers: int | None = None, scheduler
     from tqdm import tqdm
 
     previous = _load(table)
+    if previous is not None:  # failed trials are tried again: a timeout under load need not be final
+        previous = previous[previous["status"] == "ok"]
     done = set() if previous is None else {tuple(row) for row in previous[list(KEY)].itertuples(index=False)}
     todo = [t for t in trials if t.key not in done]
     rows = []
     bar = tqdm(total=len(todo), desc="trials", unit="trial", disable=not progress)
-    if todo and workers == 0 and scheduler is None:
-        for trial in todo:
-            rows.append(attempt(trial, runner or run_trial, timeout_s))
-            bar.update(1)
-    elif todo:
-        from dask.distributed import Client, LocalCluster, as_completed
-
-        cluster = None
-        if scheduler is None:
-            cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
-        with Client(scheduler or cluster) as client:
-            # dask's own retry covers a worker process that dies; attempt() covers a trial that raises
-            futures = [client.submit(attempt, t, runner or run_trial, timeout_s, retries=1, pure=False) for t in todo]
-            for future in as_completed(futures):
-                try:
-                    rows.append(future.result())
-                except Exception as exc:  # the worker died twice: recorded, not lost
-                    trial = todo[futures.index(future)]
-                    rows.append({**attempt(trial, _dead(exc)), "attempts": 2})
+    try:
+        if todo and workers == 0 and scheduler is None:
+            for trial in todo:
+                rows.append(attempt(trial, runner or run_trial, timeout_s))
                 bar.update(1)
-        if cluster is not None:
-            cluster.close()
-    bar.close()
-    frames = [frame for frame in (previous, pd.DataFrame(rows) if rows else None) if frame is not None]
-    out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(KEY))
+        elif todo:
+            _on_dask(todo, rows, bar, workers, scheduler, runner or run_trial, timeout_s)
+    finally:  # what finished is kept, whatever stopped the rest
+        bar.close()
+        out = _write(previous, rows, table)
+    return out
+
+
+def _on_dask(todo, rows, bar, workers, scheduler, runner, timeout_s) -> None:
+    from contextlib import nullcontext
+
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    local = (LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                          dashboard_address=None) if scheduler is None else nullcontext())
+    with local as cluster, Client(scheduler or cluster) as client:
+        # attempt() retries a trial that raises; a worker that dies is resubmitted by dask (its
+        # distributed.scheduler.allowed-failures), then the trial is recorded with the error
+        futures = {client.submit(attempt, t, runner, timeout_s, pure=False): t for t in todo}
+        for future in as_completed(futures):
+            try:
+                rows.append(future.result())
+            except Exception as exc:
+                rows.append({**attempt(futures[future], _lost(exc)), "attempts": 1})
+            bar.update(1)
+
+
+def _write(previous, rows, table: str):
+    import pandas as pd
+
+    frames = [frame for frame in (previous, pd.DataFrame(rows) if rows else None) if frame is not None and len(frame)]
+    out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(KEY) + ["status", "error"])
     out = out.sort_values(list(KEY)).reset_index(drop=True)
     os.makedirs(os.path.dirname(os.path.abspath(table)), exist_ok=True)
     out.to_parquet(table, index=False)
     return out
 
 
-def _dead(exc: Exception) -> Callable:
+def _lost(exc: Exception) -> Callable:
     def runner(trial: Trial, timeout_s: float | None) -> dict:
-        raise RuntimeError(f"the worker running it died twice: {exc}")
+        raise RuntimeError(f"lost on the cluster: {type(exc).__name__}: {exc}")
 
     return runner
 
@@ -180,17 +193,22 @@ def _dead(exc: Exception) -> Callable:
 def maxima(table):
     """Per controller, robot, fault, direction, height and duration: the robust maximum over the
     table's forces (the largest force below which every force of the grid survived; None if the
-    smallest fell) and the first fall; failed trials count as unknown and stop the count."""
+    smallest fell), the first fall (None: none in the grid, the maximum then only a lower bound),
+    and the first failed trial (unknown: it stops the count; None: none)."""
     import pandas as pd
 
     group = [name for name in KEY if name != "force_n"]
     rows = []
     for key, trials in table.sort_values("force_n").groupby(group, sort=True):
-        maximum, first_fall = None, None
+        maximum, first_fall, first_failed = None, None, None
         for force, fell, status in zip(trials["force_n"], trials["fell"], trials["status"]):
-            if status != "ok" or fell:
-                first_fall = force if status == "ok" else None
+            if status != "ok":  # unknown: the count stops, and says why
+                first_failed = force
+                break
+            if fell:
+                first_fall = force
                 break
             maximum = force
-        rows.append({**dict(zip(group, key)), "robust_maximum_n": maximum, "first_fall_n": first_fall})
+        rows.append({**dict(zip(group, key)), "robust_maximum_n": maximum, "first_fall_n": first_fall,
+                     "first_failed_n": first_failed})
     return pd.DataFrame(rows).astype(object).where(lambda frame: frame.notna(), None)

@@ -56,6 +56,8 @@ def test_the_run_log_allocates_each_column_once(tmp_path, folder):
     arrays = log.arrays()
     np.testing.assert_array_equal(arrays["q"], np.repeat(np.arange(4.0)[:, None], 3, axis=1))
     assert arrays["t"].shape == (4,) and log.nbytes == 4 * 8 * 4
-    short = RunLog(("t",), capacity=10)
+    short = RunLog(("t",), capacity=10, folder=str(tmp_path / "short") if folder else None)
     short["t"].append(1.0)
-    assert short.arrays()["t"].shape == (1,)  # a run that ended early: its rows only
+    assert short.arrays()["t"].shape == (1,)  # a run that ended early: its rows only...
+    if folder:
+        assert np.load(tmp_path / "short" / "t.npy").shape == (1,)  # ...in its file too

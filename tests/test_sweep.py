@@ -37,6 +37,15 @@ def test_a_rerun_runs_only_the_trials_not_in_the_table(tmp_path):
     assert len(out) == 4 and list(out["force_n"]) == [40.0, 120.0, 40.0, 120.0]  # sorted by the key
     assert list(out["fell"]) == [False, True, False, True]
 
+    def broken(trial, timeout_s):
+        raise RuntimeError("down")
+
+    failing = grid(["approach2"], ["huron"], [180.0], [40.0])
+    out = sweep(failing, table, workers=0, runner=broken, progress=False)
+    assert (out["status"] == "failed").sum() == 1 and len(out) == 5
+    out = sweep(failing, table, workers=0, runner=_fake(calls), progress=False)  # a failed trial is tried again
+    assert (out["status"] == "ok").all() and len(out) == 5 and calls[-1] == failing[0].key
+
 
 def test_a_crashed_trial_is_retried_once_and_then_recorded():
     trial = Trial("approach2", "huron", "none", 0.0, 0.1, 0.1, 40.0)
@@ -93,6 +102,8 @@ def test_the_ankle_bound_and_the_pictures(tmp_path):
     assert distance_to_edge(np.zeros(2), np.array([1.0, 0.0]), square) == pytest.approx(1.0)
     assert distance_to_edge(np.zeros(2), np.array([1.0, 1.0]), square) == pytest.approx(np.sqrt(2))
     assert distance_to_edge(np.array([0.5, 0.0]), np.array([-1.0, 0.0]), square) == pytest.approx(1.5)
+    with pytest.raises(Exception, match="outside the polygon"):
+        distance_to_edge(np.array([3.0, 0.0]), np.array([-1.0, 0.0]), square)
     assert ankle_bound_ns("huron", 0.0) == pytest.approx(24.0, rel=0.05)  # the m ω (x_toe − x_CoM)
     calls = []
     trials = grid(["approach2"], ["huron"], 4, [40.0, 80.0, 120.0])

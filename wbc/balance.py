@@ -135,6 +135,8 @@ def distance_to_edge(point: np.ndarray, direction: np.ndarray, polygon: np.ndarr
         s = (wx * d[1] - wy * d[0]) / den
         if t >= 0.0 and -1e-12 <= s <= 1.0 + 1e-12:
             best = min(best, t)
+    if not math.isfinite(best) or polygon_margin(np.asarray(point, float), polygon) < -1e-9:
+        raise ParameterError(f"distance_to_edge: the point {np.round(point[:2], 4).tolist()} is outside the polygon")
     return best
 
 
