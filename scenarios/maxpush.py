@@ -110,14 +110,20 @@ def push_outcome(scenario: Scenario, settle: float = 2.0) -> Callable[[float], s
 
     def outcome(force: float) -> str:
         trial = replace(scenario, pushes=(replace(push, force=tuple(force * direction)),), duration=duration)
-        m = run(trial).metrics
-        if m["fell"]:
-            return FELL
-        if m.get("steps_taken"):
-            return STEPPED
-        return ROCKED if m["cop_at_edge_s"] > 0 else FLAT
+        return outcome_of(run(trial).metrics)
 
     return outcome
 
 
-__all__ = ["FELL", "FLAT", "ROCKED", "STEPPED", "RobustMaximum", "Trial", "push_outcome", "robust_maximum"]
+def outcome_of(metrics: dict) -> str:
+    """How a run survived its push: FELL, STEPPED (a step taken), ROCKED (the contact CoP on a sole
+    edge) or FLAT."""
+    if metrics["fell"]:
+        return FELL
+    if metrics.get("steps_taken"):
+        return STEPPED
+    return ROCKED if metrics["cop_at_edge_s"] > 0 else FLAT
+
+
+__all__ = ["FELL", "FLAT", "ROCKED", "STEPPED", "RobustMaximum", "Trial", "outcome_of", "push_outcome",
+           "robust_maximum"]

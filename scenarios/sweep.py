@@ -24,7 +24,7 @@ from wbc.errors import ParameterError
 from wbc.sim import Faults, Push
 
 from .controllers import StandingGains
-from .maxpush import FELL, FLAT, ROCKED, STEPPED
+from .maxpush import outcome_of
 from .scenario import Scenario, run
 
 #: The controllers a sweep knows: name → the Scenario options that make it.
@@ -97,8 +97,7 @@ def run_trial(trial: Trial, timeout_s: float | None = None) -> dict:
             raise TimeoutError(f"trial ran over {timeout_s} s of wall time at t = {t:.2f} s")
 
     m = run(trial.scenario(), on_step=guard).metrics
-    outcome = FELL if m["fell"] else STEPPED if m.get("steps_taken") else ROCKED if m["cop_at_edge_s"] > 0 else FLAT
-    return {**asdict(trial), "status": "ok", "error": "", "fell": bool(m["fell"]), "outcome": outcome,
+    return {**asdict(trial), "status": "ok", "error": "", "fell": bool(m["fell"]), "outcome": outcome_of(m),
             "cop_peak_m": m["cop_peak_m"], "cop_peak_y_m": m["cop_peak_y_m"], "recovery_time_s": m["recovery_time_s"],
             "steps_taken": int(m.get("steps_taken") or 0), "attempts": 1, "wall_s": time.perf_counter() - started}
 

@@ -4,6 +4,7 @@ in that direction; a survival map (direction × force) per controller."""
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 
@@ -20,27 +21,30 @@ from wbc.balance import GRAVITY, distance_to_edge, support_polygon  # noqa: E402
 OUTCOME_COLOURS = {"feet flat": 0, "feet rocked": 1, "stepped": 2, "fell": 3}
 
 
+@functools.lru_cache(maxsize=None)
+def _stance(robot_name: str) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass, CoM and support polygon of a robot's nominal stance (once per robot)."""
+    robot = robots.load(robot_name)
+    q = robot.nominal_configuration()
+    state = ModelState(robot).update(q, np.zeros(robot.nv))
+    return robot.mass, state.com.copy(), support_polygon(robot.sole_corners(q)[:, :2])
+
+
 def ankle_bound_ns(robot_name: str, direction_deg: float) -> float:
     """m ω d [N s]: the largest impulse the linear inverted pendulum absorbs with its CoP at the
     support's edge, d the distance from the CoM's ground point to that edge along the push, in the
     robot's nominal stance (the push taken as an impulse on the CoM, its moment left out)."""
-    robot = robots.load(robot_name)
-    q = robot.nominal_configuration()
-    state = ModelState(robot).update(q, np.zeros(robot.nv))
-    polygon = support_polygon(robot.sole_corners(q)[:, :2])
+    mass, com, polygon = _stance(robot_name)
     angle = math.radians(direction_deg)
-    d = distance_to_edge(state.com[:2], np.array([math.cos(angle), math.sin(angle)]), polygon)
-    return float(robot.mass * math.sqrt(GRAVITY / state.com[2]) * d)
+    d = distance_to_edge(com[:2], np.array([math.cos(angle), math.sin(angle)]), polygon)
+    return float(mass * math.sqrt(GRAVITY / com[2]) * d)
 
 
 def with_bounds(maxima):
     """The maxima table with the impulses: the robust maximum's, the ankle bound's, and their ratio."""
     out = maxima.copy()
-    bounds = {}
-    for robot, direction in {(r, a) for r, a in zip(out["robot"], out["direction_deg"])}:
-        bounds[(robot, direction)] = ankle_bound_ns(robot, direction)
     out["robust_impulse_ns"] = [None if m is None else m * d for m, d in zip(out["robust_maximum_n"], out["duration_s"])]
-    out["ankle_bound_ns"] = [bounds[(r, a)] for r, a in zip(out["robot"], out["direction_deg"])]
+    out["ankle_bound_ns"] = [ankle_bound_ns(r, a) for r, a in zip(out["robot"], out["direction_deg"])]
     out["of_bound"] = [None if i is None else i / b for i, b in zip(out["robust_impulse_ns"], out["ankle_bound_ns"])]
     return out
 
