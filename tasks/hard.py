@@ -1,4 +1,5 @@
-"""Any equality task as a hard constraint (e.g. hold a posture exactly)."""
+"""Any equality task as a hard constraint (e.g. hold a posture exactly), and any constraint as a
+soft task (e.g. joint limits that may give way rather than make the QP infeasible)."""
 
 from __future__ import annotations
 
@@ -34,3 +35,30 @@ class AsConstraint(Constraint):
     def write(self, state: ModelState, rows: RowBlock) -> None:
         self.task.write(state, rows)
         rows.target += self.offset
+
+
+class AsTask(Task):
+    """``constraint``'s rows as a task: an inequality's violation is minimised (one slack per row,
+    weighted by the task's weight) and an equality is tracked in least squares, at the priority the
+    task is added with. For limits that must not make the QP infeasible: a joint position limit
+    whose deceleration the torque limits and the contacts cannot give (a swing hip roll reaching
+    its stop at speed) then bends instead of failing the whole step."""
+
+    def __init__(self, constraint: Constraint, name: str | None = None) -> None:
+        if not isinstance(constraint, Constraint):
+            raise FormulationError(f"{constraint!r} is not a Constraint")
+        self.constraint = constraint
+        self.inequality = constraint.inequality
+        self.constant_rows = constraint.constant_rows
+        self.name = name or constraint.name
+
+    def bind(self, stack: "Stack") -> None:
+        self.constraint.bind(stack)
+        self.blocks = tuple(self.constraint.blocks)
+        self.row_names = list(self.constraint.row_names)
+
+    def setup(self, rows: RowBlock) -> None:
+        self.constraint.setup(rows)
+
+    def write(self, state: ModelState, rows: RowBlock) -> None:
+        self.constraint.write(state, rows)

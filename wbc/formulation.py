@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from typing import Iterable
+from typing import Iterable, Sequence
+
+import numpy as np
 
 from robots import Robot
 
@@ -102,17 +104,25 @@ class Stack:
         raise FormulationError(f"{who}: no decision block {block!r}; blocks: "
                                f"{['qdd'] + (['tau'] if self.dynamics else []) + [c.block for c in self.contacts.values()]}")
 
-    def add(self, task: Task, priority: int = 1, weight: float = 1.0) -> Task:
-        """Add a task at ``priority`` (1 is the highest) with a weight within its level."""
+    def add(self, task: Task, priority: int = 1, weight: float | Sequence[float] = 1.0) -> Task:
+        """Add a task at ``priority`` (1 is the highest) with a weight within its level: one number,
+        or one per row of the task (mc_rtc's dimWeight: a swing foot whose height matters more than
+        its horizontal position, say), in the order of its ``row_names``."""
         if not isinstance(task, Task):
             raise FormulationError(f"{task!r} is not a Task")
         if isinstance(priority, bool) or int(priority) != priority or priority < 1:
             raise FormulationError(f"priority must be an integer >= 1 (hard constraints are added with "
                                    f"add_constraint), got {priority!r}")
-        if not weight > 0 or weight != weight or weight == float("inf"):
-            raise FormulationError(f"weight of {task.name!r} must be positive and finite, got {weight}")
+        weights = np.asarray(weight, dtype=float) if not isinstance(weight, str) else np.array(np.nan)
+        if weights.ndim > 1 or not np.all(weights > 0) or not np.all(np.isfinite(weights)):
+            raise FormulationError(f"weight of {task.name!r} must be positive and finite (a number or one per "
+                                   f"row), got {weight!r}")
         self._register(task)
-        self._tasks.append((task, int(priority), float(weight)))
+        if weights.ndim == 1 and len(weights) != len(task.row_names):
+            self._names.discard(task.name)
+            raise FormulationError(f"{task.name!r} has {len(task.row_names)} rows {list(task.row_names)}, got "
+                                   f"{len(weights)} weights")
+        self._tasks.append((task, int(priority), float(weights) if weights.ndim == 0 else weights.copy()))
         return task
 
     def add_constraint(self, constraint: Constraint) -> Constraint:
