@@ -215,7 +215,7 @@ def _run(args) -> int:
     if m["fell"]:
         print(f"  fell at {m['fell_at_s']:.2f} s (no peaks or recovery: a fallen robot's readings are no result), "
               f"real-time factor {_number(m['real_time_factor'], '.2f')}")
-    else:
+    elif not m.get("steps_taken"):  # the feet stayed where they were: peaks from the ankle mean something
         print(f"  x: CoP peak {m['cop_peak_m']:.3f} m and CoM peak {m['com_peak_m']:.3f} m from the ankle, recovery "
               f"{_number(m['recovery_time_s'], '.2f')} s, steady-state CoM error {m['steady_state_com_error_m'] * 1e3:.2f} mm")
         print(f"  y: CoP peak {m['cop_peak_y_m']:.3f} m and CoM peak {m['com_peak_y_m']:.3f} m from the start, recovery "
@@ -228,6 +228,9 @@ def _run(args) -> int:
                           for s in m["steps"])
         print(f"  {m['steps_taken']} step(s): {steps}")
         print(f"  settled over the new support after x {rx} s, y {ry} s; largest foot slip {m['foot_slip_m'] * 1e3:.0f} mm")
+        print(f"  the CoM travelled {m['com_travel_x_m']:+.2f}, {m['com_travel_y_m']:+.2f} m; smallest CoP margin to the "
+              f"support of the moment {m['support_margin_min_m'] * 1e3:+.0f} mm (negative: outside it); real-time factor "
+              f"{_number(m['real_time_factor'], '.2f')}")
     trouble = [f"{m[key]} {what}" for key, what in (
         ("qp_fallbacks", "control steps held the last torques (a failed QP)"),
         ("qp_partial_steps", "kept only the levels above a failed one"),

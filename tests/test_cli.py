@@ -19,6 +19,14 @@ def test_list_names_the_thesis_scenarios(capsys):
         assert name in out
 
 
+def test_a_stepping_run_reports_its_steps_not_peaks_from_an_ankle_that_moved(tmp_path, capsys):
+    assert main(["run", "step-forward-150N", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "recovered" in out and "1 step(s): left" in out and "settled over the new support" in out
+    assert "from the ankle" not in out and "steady-state CoM error" not in out  # not standing results
+    assert "smallest CoP margin to the support of the moment" in out
+
+
 def test_run_writes_metrics_log_and_plots(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--out", str(tmp_path)]) == 0
     folder = tmp_path / "quiet-standing"
