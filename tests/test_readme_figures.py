@@ -1,7 +1,9 @@
 """The README's Ch. 5 figures, regression-tested (issue 13, item 5): each within 10 % of what the
 README prints, so that a change that moves one by more fails here before the README lies. The
 runs are deterministic (pybullet and the solvers, on one machine); the 10 % is room for another
-machine's floating point, not for noise."""
+machine's floating point, not for noise. One figure moves more than that between machines: Talos's
+80 N CoP peak, 0.093 m on one and 0.103 m on another (the same packages), because its CoPs chatter
+on the toe rows of the cones; it is tested against the middle of that range."""
 
 import numpy as np
 import pytest
@@ -22,7 +24,7 @@ FIGURES = [
     ("thesis-two-60N", "huron", {"cop_peak_m": 0.086}),
     ("thesis-45N", "huron", {"cop_peak_m": 0.063}),
     ("thesis-75N", "huron", {"cop_peak_m": 0.104}),
-    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.093}),
+    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.098}),  # the README: 0.093 and 0.103 m
 ]
 
 
