@@ -57,7 +57,7 @@ def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
     assert left.foothold[1] > left.stance_position[1] + 0.15 and right.foothold[1] < right.stance_position[1] - 0.15
     huge = planner.plan(_moving(huron, [5.0, 0.0, 0.0]), loads)
     centre = (huron.foot("left").sole.front - huron.foot("left").sole.back) / 2
-    assert huge.foothold[0] + centre == pytest.approx(huge.stance_position[0] + centre + 0.35)  # max_step
+    assert huge.foothold[0] + centre == pytest.approx(huge.stance_position[0] + centre + planner.gains.max_step)
     wide = planner.plan(_moving(huron, [0.0, 5.0, 0.0]), loads)
     assert wide.foothold[1] - wide.stance_position[1] == pytest.approx(0.35)  # max_width
     assert np.allclose(forward.midpoint, 0.5 * (forward.foothold[:2] + forward.stance_position[:2]) + [centre, 0.0])

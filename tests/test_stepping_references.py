@@ -86,6 +86,19 @@ def test_damped_momentum_cop_and_capture_point_on_hand_built_states():
         damped_momentum_cop(com, np.zeros(6), m, -1.0, 1.0)
 
 
+def test_the_capture_point_counts_the_angular_momentum_the_ground_must_take_out():
+    """H_y = m c_z v about the CoM moves ξ_x as much as a CoM velocity v would (forward pitching
+    spent on the ground pushes the CoM forward); H_x > 0 (rolling to the right) moves ξ_y right."""
+    m, com, omega = 40.0, np.array([0.01, 0.0, 0.8]), np.sqrt(9.81 / 0.8)
+    velocity = np.array([0.3, 0.1, 0.0])
+    spun = capture_point(com, velocity, angular_momentum=np.array([0.0, m * 0.8 * 0.2, 0.0]), mass=m)
+    assert np.allclose(spun, capture_point(com, velocity + [0.2, 0.0, 0.0]))
+    rolled = capture_point(com, velocity, angular_momentum=np.array([m * 0.8 * 0.1, 0.0, 0.0]), mass=m)
+    assert rolled[1] == pytest.approx(com[1] + (0.1 - 0.1) / omega) and rolled[0] == pytest.approx(0.01 + 0.3 / omega)
+    with pytest.raises(ParameterError, match="positive mass"):
+        capture_point(com, velocity, angular_momentum=np.zeros(3))
+
+
 def test_polygon_margin():
     square = support_polygon(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 0]]))
     assert len(square) == 4

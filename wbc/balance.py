@@ -49,13 +49,28 @@ def damped_momentum_cop(com: np.ndarray, momentum: np.ndarray, mass: float, d_li
                      c[1] + (-d_angular * H[0] + c[2] * d_linear * L[1]) / normal])
 
 
-def capture_point(com: np.ndarray, com_velocity: np.ndarray, gravity: float = GRAVITY) -> np.ndarray:
-    """The instantaneous capture point (x, y), ξ = c + ċ / ω, ω = √(g / c_z) (Eq. 61)."""
+def capture_point(com: np.ndarray, com_velocity: np.ndarray, gravity: float = GRAVITY,
+                  angular_momentum: np.ndarray | None = None, mass: float | None = None) -> np.ndarray:
+    """The instantaneous capture point (x, y), ξ = c + ċ / ω, ω = √(g / c_z) (Eq. 61).
+
+    With ``angular_momentum`` H (about the CoM, world axes) and the ``mass``, the angular momentum is
+    counted as a velocity the ground must take out as well: bringing H to zero through the contacts
+    gives the CoM c̈ = ω² (c − p) − (Ḣ_y, −Ḣ_x) / (m c_z) (the moment balance about the CoM), so
+    ċ + (H_y, −H_x) / (m c_z) takes the place of ċ. A departure from Eq. 61, which has the linear
+    momentum only: a push above the CoM, and the standing controller's hip strategy, leave the body
+    turning, and a step planned without it landed short.
+    """
     c = np.asarray(com, float)
     if not c[2] > 0:
         raise StateError(f"CoM height {c[2]} m: the capture point needs the CoM above the ground")
     omega = math.sqrt(gravity / c[2])
-    return c[:2] + np.asarray(com_velocity, float)[:2] / omega
+    velocity = np.array(com_velocity, float)[:2]
+    if angular_momentum is not None:
+        if not (mass is not None and mass > 0):
+            raise ParameterError(f"the capture point with angular momentum needs a positive mass, got {mass}")
+        H = np.asarray(angular_momentum, float)
+        velocity += np.array([H[1], -H[0]]) / (mass * c[2])
+    return c[:2] + velocity / omega
 
 
 def capturable_impulse(mass: float, com_height: float, com_x: float, stance_edge: float, new_edge: float,

@@ -47,7 +47,14 @@ class PlannerGains:
     already lands 4 cm past a prediction with the CoP on the edge), the reach:
     ``max_step`` [m] along x from the stance sole, the soles' lateral distance in [``min_width``,
     ``max_width``] [m]; and ``lateral_threshold``: the swing foot follows the CoM's sideways
-    velocity once it exceeds this fraction of the forward one (and 2 cm/s)."""
+    velocity once it exceeds this fraction of the forward one (and 2 cm/s). ``angular_momentum``: the
+    share of the centroidal angular momentum counted in the capture point
+    (:func:`wbc.balance.capture_point`; 0, the default, is Eq. 61's; 1 counts all of it as a velocity
+    the step must take out): measured on both robots, 6 s runs at 25 N steps (README), it moved
+    bent-knee HURON's forward survival from 125–200 N to 125–225 N and Talos legs' from
+    125–175, 225, 250 N to 125, 150, 225, 250 N, so it is offered, not the default. ``max_step`` is
+    0.45 m where it was 0.35 m: at 200 N forward HURON's capture point at touchdown was past the
+    shorter step's reach (one-step bounds in the README)."""
 
     when_linear: float = 6.0
     when_angular: float = 2.0
@@ -55,11 +62,12 @@ class PlannerGains:
     where_angular: float = 2.0
     margin: float = 0.0
     planner: str = "predicted_capture"
-    max_step: float = 0.35
+    max_step: float = 0.45
     min_width: float = 0.15
     max_width: float = 0.35
     lateral_threshold: float = 0.1
     capture_margin: float = 0.0
+    angular_momentum: float = 0.0
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:
@@ -109,7 +117,8 @@ class StepPlanner:
         g = self.gains
         when = damped_momentum_cop(state.com, state.momentum, state.mass, g.when_linear, g.when_angular)
         where = damped_momentum_cop(state.com, state.momentum, state.mass, g.where_linear, g.where_angular)
-        cops = when, where, capture_point(state.com, state.com_velocity)
+        angular = g.angular_momentum * state.momentum[3:] if g.angular_momentum else None
+        cops = when, where, capture_point(state.com, state.com_velocity, angular_momentum=angular, mass=state.mass)
         self._cops = (state, state.step, cops)
         return cops
 

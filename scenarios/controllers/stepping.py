@@ -1,13 +1,12 @@
 """Stepping push recovery (thesis Ch. 7): when and where to step, the Bezier CoM and Gaussian swing
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
-Status: on Talos legs it steps and stands at 125 N forward, and to 200 N with the swing leg by
-inverse kinematics (standing alone falls at 109 N; its stance sole rocks and spins in single
-support); on the bent-knee HURON at 125–150 N forward and 100–125 N backward
-(standing alone: 138 N and 77 N); it falls at larger pushes and after a second push during the
-swing; sideways it does not step (no step captures there) and survives what the standing
-controller does. The README's table has the
-sweep and the capturability bound beside it.
+Status (6 s runs, 25 N apart; the README's table has the sweep and the capturability bound beside
+it): on bent-knee HURON it steps and stands at 125–200 N forward (standing alone falls at 138 N)
+and 75–100 N backward (77 N), but not at 225 N forward, the issue's goal; on Talos legs at
+125–175, 225 and 250 N forward (109 N). Sideways it steps only where a step captures the
+pendulum and otherwise survives what the standing controller does; a second push during the
+swing is survived with more steps.
 
 The controller is a sequence of phases with explicit transitions:
 
@@ -51,7 +50,7 @@ import numpy as np
 import pinocchio as pin
 
 from robots import Robot
-from tasks import (AngularMomentumTask, ForceRegularizationTask, FrameOrientationTask, FrameTask, JointPositionLimits,
+from tasks import (AngularMomentumTask, AsTask, ForceRegularizationTask, FrameOrientationTask, FrameTask, JointPositionLimits,
                    LinearMomentumTask, PlanarContact, PostureTask, TorqueLimits)
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.controller import Controller, Measurement, StepInfo
@@ -95,6 +94,17 @@ class SteppingGains:
     ``swing_kp`` (the swing sole's frame task), ``trunk_kp`` (the trunk's orientation), weights
     ``w_linear`` (L̇_x, L̇_y), ``w_height`` (L̇_z), ``w_angular``, ``w_posture``, ``w_swing``,
     ``w_trunk``, ``w_force``; ``sole_margin`` [m], how far the CoP keeps from the soles' edges.
+    ``w_height`` is 1 where it was 10: HURON's legs are 40 % of its mass each, and lifting the
+    swing sole 5 cm raises the CoM 2 cm; holding the CoM height at weight 10 pulled the swing sole
+    down (at 175 N forward it reached 1.7 cm of its 5 cm bump, touched down at 70 % of the swing
+    and 9 cm short, and the robot fell). ``swing_height_weight``: the swing sole's z row weighs this
+    many times ``w_swing`` (per-row weights of :meth:`wbc.Stack.add`): a sole that lags along x
+    catches up, one that scuffs the ground lands early and short. ``w_limits``: the joint position
+    limits as a task of this weight at the top level (:class:`tasks.AsTask`, a slack per row) rather
+    than a hard constraint (``None``): hard, a swing hip roll reaching its stop at speed made the QP
+    infeasible (stopping it needed a negative normal force under the stance sole), the torques were
+    held and the robot fell (bent-knee HURON, 225 N). The README's stepping section measures the
+    three.
     ``solver``: ``"weighted"`` (Eq. 65's one weighted QP) or ``"hqp"`` (the linear momentum and
     the trunk a level above the angular momentum, the swing, the posture and the regularisation).
     ``single_support_com``, the CoM reference from lift-off to the standing controller's return:
@@ -142,12 +152,14 @@ class SteppingGains:
     swing_kp: float = 600.0
     trunk_kp: float = 200.0
     w_linear: float = 1.0
-    w_height: float = 10.0
+    w_height: float = 1.0
     w_angular: float = 1e-2
     w_posture: float = 1e-3
     w_swing: float = 100.0
+    swing_height_weight: float = 10.0
     w_trunk: float = 10.0
     w_force: float = 1e-7
+    w_limits: float | None = 1e4
     sole_margin: float = 0.015
     solver: str = "weighted"
     single_support_com: str = "capture"
@@ -183,9 +195,13 @@ class SteppingStack:
         self.state = ModelState(robot)
         self.stack = stack = Stack(robot, [PlanarContact(robot, side, mu=mu, margin=g.sole_margin) for side in robot.feet])
         stack.add_constraint(TorqueLimits())
-        stack.add_constraint(JointPositionLimits(horizon=g.standing.limit_horizon))
         top, low = (1, 2) if g.solver == "hqp" else (1, 1)  # balance above the swing and the posture
         self.low = low
+        limits = JointPositionLimits(horizon=g.standing.limit_horizon)
+        if g.w_limits is None:
+            stack.add_constraint(limits)
+        else:
+            stack.add(AsTask(limits), top, weight=g.w_limits)
         self.linear = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="xy", name="L_xy"), top,
                                 weight=g.w_linear)
         self.height = stack.add(LinearMomentumTask(PD(g.com_kp), np.zeros(3), axes="z", name="L_z"), top,
@@ -207,9 +223,11 @@ class SteppingStack:
     def track_swing(self, side: str, rotation: np.ndarray) -> FrameTask:
         """The swing sole's frame task (position and orientation), once its contact is gone."""
         law = PD(self.gains.swing_kp)
+        g = self.gains
         task = FrameTask(self.robot.foot(side).sole_frame, law, pin.SE3(rotation, np.zeros(3)),
-                         components=self.gains.swing_components, name="swing")
-        self.swing_task = self.stack.add(task, self.low, weight=self.gains.w_swing)
+                         components=g.swing_components, name="swing")
+        weights = [g.w_swing * (g.swing_height_weight if row == "z" else 1.0) for row in g.swing_components]
+        self.swing_task = self.stack.add(task, self.low, weight=weights)
         return self.swing_task
 
     def track_swing_joints(self, side: str) -> PostureTask:
