@@ -177,7 +177,13 @@ def _run(args) -> int:
                                                controller=args.controller, ft_noise=noise,
                                                control_period=args.control_period, faults=_faults(args))
     if args.weight_estimate is not None:
-        scenario = _with_weight_estimate(scenario, args.weight_estimate)
+        scenario = _with_standing(scenario, weight_estimate_hz=args.weight_estimate)
+    if args.capture_law:
+        from .controllers import StandingGains
+
+        capture = StandingGains.capture()
+        scenario = _with_standing(scenario, **{name: getattr(capture, name)
+                                               for name in ("linear", "capture_gain", "capture_speed")})
     _writable_folder(args.out, "--out")  # the outputs' places, checked before the run
     if args.record:
         _writable_folder(os.path.dirname(os.path.abspath(args.record)), "--record")
@@ -268,16 +274,16 @@ def _faults(args):
     return Faults(**given) if given else None
 
 
-def _with_weight_estimate(scenario, hz: float):
-    """The scenario with the standing controller's model-error compensation (the stepping
-    controller's standing phases too) at cut-off ``hz``."""
+def _with_standing(scenario, **changes):
+    """The scenario with ``changes`` to the standing controller's gains (the stepping controller's
+    standing phases too)."""
     from dataclasses import replace
 
     from .controllers import SteppingGains
 
     stepping = scenario.stepping or SteppingGains()
-    return scenario.with_options(gains=replace(scenario.gains, weight_estimate_hz=hz),
-                                 stepping=replace(stepping, standing=replace(stepping.standing, weight_estimate_hz=hz)))
+    return scenario.with_options(gains=replace(scenario.gains, **changes),
+                                 stepping=replace(stepping, standing=replace(stepping.standing, **changes)))
 
 
 def _number(value, spec: str) -> str:
@@ -336,6 +342,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="model-error compensation: the weight the feet measure, low-passed at HZ (0.5 is "
                           "tested), against the model's (StandingGains.weight_estimate_hz; off by default, "
                           "as the thesis)")
+    run.add_argument("--capture-law", action="store_true",
+                     help="the standing controller's L_x from the capture point instead of the thesis's sliding "
+                          "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "
+                          "from 100 N)")
     run.add_argument("--viewer-address", default="127.0.0.1", metavar="ADDRESS",
                      help="the interface the viewer's web page is served on (default: this machine only; "
                           "0.0.0.0 shares it with the network)")

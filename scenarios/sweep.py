@@ -33,6 +33,7 @@ CONTROLLERS = {
     "approach1": {"approach": 1, "solver": "hqp"},
     "approach2-nullspace": {"approach": 2, "solver": "nullspace"},
     "abdallah-goswami": {"approach": 1, "gains": StandingGains.abdallah_goswami()},
+    "capture": {"approach": 2, "gains": StandingGains.capture()},
     "lqr": {"controller": "lqr"},
     "stephens": {"controller": "stephens"},
     "stepping": {"controller": "stepping"},

@@ -25,7 +25,7 @@ def test_the_lateral_cop_drives_the_capture_point_home_within_the_feet(lateral_s
     v[1] = lateral_speed  # the base (and the CoM with it) moving to the left
     state = controller.state.update(q, v)
     controller.set_com_reference(state.com.copy())
-    controller._lateral_capture()
+    lateral_cop = controller._capture(1, controller.lateral, gains.lateral_margin)
     c, dc = state.com, state.com_velocity
     omega = math.sqrt(GRAVITY / c[2])
     xi = c[1] + dc[1] / omega
@@ -33,7 +33,7 @@ def test_the_lateral_cop_drives_the_capture_point_home_within_the_feet(lateral_s
     outer = max(state.frame_placement(robot.frame_id(f)).translation[1]
                 for side in robot.feet for f in robot.corner_frames(side)) - 0.02
     expected = min(wanted, outer)
-    assert controller.lateral_cop == pytest.approx(expected)
+    assert lateral_cop == pytest.approx(expected)
     assert (wanted > outer) == (lateral_speed > 0.5)  # the fast case is the clipped one
     assert controller.lateral.acceleration[1] == pytest.approx(omega**2 * (c[1] - expected))
     assert controller.lateral.acceleration[1] < 0  # decelerating the CoM

@@ -25,7 +25,12 @@ def _lqr(scenario, robot, dt, stephens=False):
     return JointSpaceLQR(robot, _home(robot), gains, cop_control=stephens, dt=dt)
 
 
-register_controller("momentum", _momentum, lambda s: f"approach {s.approach}, solver {s.solver}")
+def _momentum_label(scenario) -> str:
+    law = {"capture": ", L_x by the capture-point law", "damping": ", L_x damped"}.get(scenario.gains.linear, "")
+    return f"approach {scenario.approach}, solver {scenario.solver}{law}"
+
+
+register_controller("momentum", _momentum, _momentum_label)
 register_controller("lqr", _lqr, "joint-space LQR")
 register_controller("stephens", lambda s, r, dt: _lqr(s, r, dt, stephens=True), "Stephens integral CoP control")
 register_controller("stepping", lambda s, r, dt: SteppingRecovery(r, s.stepping, s.approach, s.mu, dt),

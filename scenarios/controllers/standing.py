@@ -62,7 +62,7 @@ GRAVITY = 9.81  # [m/s²]
 APPROACHES = (1, 2)
 LATERAL_LAWS = ("pd", "capture")
 REACHING_LAWS = ("variable_power", "constant_power", "constant_rate")
-LINEAR_LAWS = ("sliding_mode", "damping")
+LINEAR_LAWS = ("sliding_mode", "damping", "capture")
 TRUNK_FEEDBACK = ("pitch_pd", "posture_momentum")
 POSTURE_LAWS = ("home", "static_torque")
 SOLVERS = ("nullspace", "hqp")
@@ -73,7 +73,10 @@ class StandingGains:
     """Thesis Table 3 values (the defaults) and this project's additions.
 
     Thesis: linear, the linear-momentum law (``"sliding_mode"``, or
-    ``"damping"`` with k2 for Abdallah–Goswami's reflex); reaching, its reaching law (``"variable_power"``,
+    ``"damping"`` with k2 for Abdallah–Goswami's reflex; ours: ``"capture"``, the capture-point law
+    of :meth:`StandingPushRecovery._capture` on x with capture_gain, the CoP it asks for kept
+    sagittal_margin [m] inside the soles, the capture point's return capped at capture_speed
+    [m/s]; :meth:`capture` gives the tested values); reaching, its reaching law (``"variable_power"``,
     Eq. 21–22, the proposed one; ``"constant_power"`` and ``"constant_rate"``,
     Sec. 5.3's comparisons, with k, rho (ρ), phi (φ)); lam (λ), k1, k3,
     sigma (σ), eta (η) of the variable power law;
@@ -97,8 +100,8 @@ class StandingGains:
     the low-pass on the measured weight whose difference from the model's is compensated (see
     :meth:`StandingPushRecovery.compensate`); lateral, the lateral CoM law: ``"pd"`` (lateral_kp,
     at the posture's level) or ``"capture"`` (L̇_y on top from the lateral capture point, gain
-    capture_gain [-], the CoP kept lateral_margin [m] inside the feet; see
-    :meth:`StandingPushRecovery._lateral_capture`).
+    capture_gain [1/s], the CoP kept lateral_margin [m] inside the feet; see
+    :meth:`StandingPushRecovery._capture`).
     """
 
     linear: str = "sliding_mode"
@@ -135,6 +138,8 @@ class StandingGains:
     lateral: str = "pd"
     capture_gain: float = 1.0
     lateral_margin: float = 0.02
+    sagittal_margin: float = 0.015
+    capture_speed: float = math.inf
 
     def __post_init__(self) -> None:
         if self.reaching not in REACHING_LAWS:
@@ -149,6 +154,9 @@ class StandingGains:
             raise ParameterError(f"lateral must be one of {LATERAL_LAWS}, got {self.lateral!r}")
         if not (math.isfinite(self.weight_estimate_hz) and self.weight_estimate_hz >= 0):
             raise ParameterError(f"weight_estimate_hz must be a cut-off >= 0 [Hz] (0: off), got {self.weight_estimate_hz!r}")
+        if not (self.capture_gain >= 0 and self.capture_speed > 0):
+            raise ParameterError(f"need capture_gain >= 0 [1/s] and capture_speed > 0 [m/s], got "
+                                 f"{self.capture_gain!r}, {self.capture_speed!r}")
         if not 0 <= self.reflex_off <= self.reflex_on:
             raise ParameterError(f"need 0 <= reflex_off <= reflex_on, got {self.reflex_off}, {self.reflex_on}")
 
@@ -157,6 +165,8 @@ class StandingGains:
         for Abdallah and Goswami's reflex phase, L̇_x = −k₂ L_x (c̈ = −k₂ ċ, no position term)."""
         if self.linear == "damping":
             return PD(0.0, self.k2)
+        if self.linear == "capture":  # the reference carries the acceleration (_capture)
+            return PD(0.0, 0.0)
         return SlidingMode(self.reaching_law(), self.lam)
 
     def reaching_law(self):
@@ -184,6 +194,14 @@ class StandingGains:
         L̇_x = −k₂ L_x, Ḣ_y = k₁ (p_x − c_x) (approach 1's form); recovery phase: the
         descent on the static joint torques, q̈ = −k(q̇ + J⁻¹G)."""
         return cls(linear="damping", k2=2.0, k_h=1.0, posture="static_torque", k_static=1.5)
+
+    @classmethod
+    def capture(cls) -> "StandingGains":
+        """The capture-point law on x (``linear="capture"``, :meth:`StandingPushRecovery._capture`)
+        in place of Eq. 16–22's sliding mode, approach 2's Ḣ_y kept: k = 1 /s, the capture point's
+        return to the reference capped at 0.05 m/s (uncapped, the return after a large push asked
+        for the CoP on the heel, 5 cm behind the ankle, and the feet rocked back)."""
+        return cls(linear="capture", capture_gain=1.0, capture_speed=0.05)
 
     @classmethod
     def constant_rate(cls) -> "StandingGains":
@@ -242,9 +260,12 @@ class StandingPushRecovery(Controller):
         self.reflex = True  # the momentum level is in the stack (Abdallah–Goswami switches it by phase)
         self.lateral = None
         self.lateral_cop = float("nan")  # the lateral CoP the capture-point law asks for (lateral="capture")
+        self._corners = ([robot.frame_id(c) for side in robot.feet for c in robot.corner_frames(side)]
+                         if robot.floating_base else [])
+        if g.linear == "capture" and not robot.floating_base:
+            raise ParameterError("linear='capture' reads the soles' corners: it needs a floating-base robot")
         if robot.floating_base and g.lateral == "capture":
             self.lateral = stack.add(LinearMomentumTask(PD(0.0, 0.0), np.zeros(3), axes="y", name="L_y"), priority=1)
-            self._corners = [robot.frame_id(c) for side in robot.feet for c in robot.corner_frames(side)]
         elif robot.floating_base:  # the components the planar model does not have
             self.lateral = stack.add(ComTask(PD(g.lateral_kp), np.zeros(3), axes="y", name="com_y"), priority=2,
                                      weight=g.secondary_weight)
@@ -268,10 +289,11 @@ class StandingPushRecovery(Controller):
     @property
     def com_reference(self) -> np.ndarray:
         """CoM reference of the linear-momentum task (world) [m]."""
-        return self.linear.position
+        return self._com_reference
 
     def set_com_reference(self, com: np.ndarray) -> None:
         """CoM reference of the linear-momentum and lateral tasks (world) [m]."""
+        self._com_reference = np.array(com, float)
         self.linear.set_reference(com)
         if self.lateral is not None:
             self.lateral.set_reference(com)
@@ -293,23 +315,32 @@ class StandingPushRecovery(Controller):
             self.extra_weight = self.weight_filter(fz) - s.mass * GRAVITY
         s.h += s.J_com[2] * self.extra_weight
 
-    def _lateral_capture(self) -> None:
-        """``lateral="capture"``: L̇_y on top, from the linear inverted pendulum. The lateral capture
-        point ξ = c_y + ċ_y/ω (Eq. 61 in y) is driven to the CoM reference as ξ̇ = −k (ξ − c_ref)
-        by the CoP p = ξ + (k/ω)(ξ − c_ref), clipped to the feet's lateral extent less
-        ``lateral_margin`` (so that the far foot keeps a share of the weight), and the CoM is given
-        c̈_y = ω² (c_y − p). A departure from the thesis, whose planar model has no y: the default
-        (``"pd"``) regulates the lateral CoM at the posture's level, and a 60 N sideways push takes
-        the CoP to the outer sole edge and unloads the far foot."""
+    def _capture(self, axis: int, task: LinearMomentumTask, margin: float) -> float:
+        """A capture-point law on one horizontal axis (0: x, ``linear="capture"``; 1: y,
+        ``lateral="capture"``), from the linear inverted pendulum: the capture point
+        ξ = c + ċ/ω (Eq. 61 on that axis) is driven to the CoM reference as ξ̇ = −k (ξ − c_ref) by
+        the CoP p = ξ + (k/ω)(ξ − c_ref), clipped to the soles' extent along the axis less
+        ``margin``, and the CoM is given c̈ = ω² (c − p) through ``task``. Returns p.
+
+        A departure from the thesis. Laterally its planar model has no y: the default (``"pd"``)
+        regulates the lateral CoM at the posture's level, and a 60 N sideways push takes the CoP
+        to the outer sole edge and unloads the far foot (``lateral_margin`` keeps the far foot a
+        share of the weight). Along x the thesis's sliding mode (Eq. 16–22, 38) asks for an
+        acceleration from the CoM error alone; this law asks for the CoP that stops the pendulum,
+        and uses the sole to its toe (``sagittal_margin`` short of it) as soon as the capture point
+        is there."""
         g, s = self.gains, self.state
         c, dc = s.com, s.com_velocity
         omega = math.sqrt(GRAVITY / c[2])
-        xi = c[1] + dc[1] / omega
-        cop = xi + g.capture_gain / omega * (xi - self.linear.position[1])
-        ys = [s.frame_placement(fid).translation[1] for fid in self._corners]
-        low, high = min(ys) + g.lateral_margin, max(ys) - g.lateral_margin
-        self.lateral_cop = cop = min(max(cop, low), high)
-        self.lateral.set_reference(c, dc, np.array([0.0, omega**2 * (c[1] - cop), 0.0]))
+        xi = c[axis] + dc[axis] / omega
+        rate = g.capture_gain * (xi - self._com_reference[axis])
+        cop = xi + min(max(rate, -g.capture_speed), g.capture_speed) / omega
+        extent = [s.frame_placement(fid).translation[axis] for fid in self._corners]
+        cop = min(max(cop, min(extent) + margin), max(extent) - margin)
+        acceleration = np.zeros(3)
+        acceleration[axis] = omega**2 * (c[axis] - cop)
+        task.set_reference(c, dc, acceleration)
+        return cop
 
     def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
         """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus trunk feedback.
@@ -395,7 +426,9 @@ class StandingPushRecovery(Controller):
         fz_filtered = self.fz_filter(fz)
         self.compensate(fz, sensors_ok)
         if self.gains.lateral == "capture" and self.robot.floating_base:
-            self._lateral_capture()
+            self.lateral_cop = self._capture(1, self.lateral, self.gains.lateral_margin)
+        if self.gains.linear == "capture":
+            self._capture(0, self.linear, self.gains.sagittal_margin)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
         com_acc = float(self.linear.com_acceleration(s)[0])
         h_y = self.angular_target(cop_x, fz_filtered, com_acc)
