@@ -15,25 +15,26 @@ def _after_touchdown(result) -> float:
     return float(result.log["t"][-1] - max(step["t"] + step["duration_s"] for step in steps))
 
 
-@pytest.mark.parametrize("robot, force, duration, swing", [
-    # the standing controller alone falls at 109 N forward; at 150 and 200 N the stance sole rocks onto
-    # a corner and spins 30 degrees, and the robot falls after 4 s (README, "Stepping")
-    ("talos_legs", (125.0, 0.0, 0.0), 3.4, "frame"),
-    ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame"),  # at 138 N
-    ("huron_bent", (-100.0, 0.0, 0.0), 3.8, "frame"),  # at 77 N backward
-    ("talos_legs", (150.0, 0.0, 0.0), 3.4, "ik"),  # the swing leg's joints on inverse-kinematics references
-], ids=["talos-forward-125N", "huron-bent-forward-150N", "huron-bent-backward-100N", "talos-forward-150N-ik"])
-def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swing):
-    result = run(Scenario("step", robot=robot, controller="stepping", duration=duration,
-                          pushes=(Push(force, 1.0, 0.1, height=0.1),), stepping=SteppingGains(swing=swing)))
+@pytest.mark.parametrize("robot, force, duration, swing, second", [
+    # each also stands 10 N either side (README, "Stepping"): none sits on the edge of what it survives
+    ("talos_legs", (125.0, 0.0, 0.0), 3.4, "frame", None),  # standing alone falls at 109 N forward
+    ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame", None),  # at 138 N
+    ("huron_bent", (-100.0, 0.0, 0.0), 3.8, "frame", None),  # at 77 N backward
+    ("talos_legs", (150.0, 0.0, 0.0), 3.4, "ik", None),  # the swing leg's joints on inverse-kinematics references
+    ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame", 40.0),  # and 40 N more at 1.2 s, during the swing
+], ids=["talos-forward-125N", "huron-bent-forward-150N", "huron-bent-backward-100N", "talos-forward-150N-ik",
+        "huron-bent-forward-150N-then-40N-in-the-swing"])
+def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swing, second):
+    pushes = (Push(force, 1.0, 0.1, height=0.1),) + (() if second is None else (Push((second, 0, 0), 1.2, 0.1, height=0.1),))
+    result = run(Scenario("step", robot=robot, controller="stepping", duration=duration, pushes=pushes,
+                          stepping=SteppingGains(swing=swing)))
     m, log = result.metrics, result.log
     assert not m["fell"], m["fall_reason"]
     assert m["steps_taken"] >= 1 and len(m["steps"]) == m["steps_taken"]  # every step landed
     first = m["steps"][0]
     assert np.sign(first["length_x_m"]) == np.sign(force[0]) and abs(first["length_x_m"]) > 0.1  # along the push
-    # touchdown is where the sole meets the ground: bent-knee HURON's comes early, 0.14 m short of the
-    # foothold at 150 N forward (its swing sole sags under the stance hip's torque limit); the bound
-    # catches a sole that lands nowhere near its plan
+    # touchdown is where the sole meets the ground, a few cm short of the foothold when the swing lags
+    # its reference; the bound catches a sole that lands nowhere near its plan
     assert abs(first["touchdown_error_x_m"]) < 0.25 and abs(first["touchdown_error_y_m"]) < 0.1
     assert _after_touchdown(result) >= 2.0
     tail = log["t"] >= log["t"][-1] - 0.5
