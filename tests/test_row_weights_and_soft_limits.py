@@ -36,7 +36,8 @@ def test_a_row_weighted_more_is_met_better(huron_bent):
 
 
 @pytest.mark.parametrize("weight, message", [([1.0, 1.0], "3 rows"), ([1.0, -1.0, 1.0], "positive"),
-                                             ([[1.0]], "positive"), (float("nan"), "positive")])
+                                             ([[1.0]], "positive"), (float("nan"), "positive"),
+                                             ("heavy", "positive"), ({"x": 1.0}, "positive")])
 def test_bad_row_weights_are_named(huron_bent, weight, message):
     state = ModelState(huron_bent)
     state.update(huron_bent.nominal_configuration(), np.zeros(huron_bent.nv))

@@ -113,7 +113,10 @@ class Stack:
         if isinstance(priority, bool) or int(priority) != priority or priority < 1:
             raise FormulationError(f"priority must be an integer >= 1 (hard constraints are added with "
                                    f"add_constraint), got {priority!r}")
-        weights = np.asarray(weight, dtype=float) if not isinstance(weight, str) else np.array(np.nan)
+        try:
+            weights = np.asarray(weight, dtype=float) if not isinstance(weight, str) else np.array(np.nan)
+        except (TypeError, ValueError):
+            weights = np.array(np.nan)
         if weights.ndim > 1 or not np.all(weights > 0) or not np.all(np.isfinite(weights)):
             raise FormulationError(f"weight of {task.name!r} must be positive and finite (a number or one per "
                                    f"row), got {weight!r}")
