@@ -49,6 +49,7 @@ FAULTS = {
 }
 
 SETTLE = 2.0  # s of simulation after the push
+SETTLE_STEPPING = 4.0  # s after the push for the stepping controller: 2 s after a touchdown ~0.35 s later, and more
 KEY = ("controller", "robot", "fault", "direction_deg", "height_m", "duration_s", "force_n")
 
 
@@ -74,7 +75,8 @@ class Trial:
         angle = math.radians(self.direction_deg)
         push = Push((self.force_n * math.cos(angle), self.force_n * math.sin(angle), 0.0), 1.0, self.duration_s,
                     height=self.height_m)
-        return Scenario("sweep", robot=self.robot, pushes=(push,), duration=1.0 + self.duration_s + SETTLE,
+        settle = SETTLE_STEPPING if CONTROLLERS[self.controller].get("controller") == "stepping" else SETTLE
+        return Scenario("sweep", robot=self.robot, pushes=(push,), duration=1.0 + self.duration_s + settle,
                         faults=FAULTS[self.fault], **CONTROLLERS[self.controller])
 
 
