@@ -55,6 +55,6 @@ def vector(value, size: int, what: str) -> np.ndarray:
         arr = np.full(size, float(arr))
     if arr.shape != (size,):
         raise FormulationError(f"{what}: expected {size} values, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():  # the method: np.all's wrapper costs more than the check, every step
         raise FormulationError(f"{what}: non-finite values {arr}")
     return arr

@@ -50,9 +50,9 @@ class PlannerGains:
     velocity once it exceeds this fraction of the forward one (and 2 cm/s). ``angular_momentum``: the
     share of the centroidal angular momentum counted in the capture point
     (:func:`wbc.balance.capture_point`; 0, the default, is Eq. 61's; 1 counts all of it as a velocity
-    the step must take out): measured on both robots, 6 s runs at 25 N steps (README), it moved
-    bent-knee HURON's forward survival from 125–200 N to 125–225 N and Talos legs' from
-    125–175, 225, 250 N to 125, 150, 225, 250 N, so it is offered, not the default. ``max_step`` is
+    the step must take out): measured on both robots, 6 s runs at 25 N steps (README), it left
+    bent-knee HURON's forward survival at 125–200 N and cost Talos legs 200 and 250 N, so it is
+    offered, not the default. ``max_step`` is
     0.45 m where it was 0.35 m: at 200 N forward HURON's capture point at touchdown was past the
     shorter step's reach (one-step bounds in the README)."""
 
@@ -109,6 +109,8 @@ class StepPlanner:
                               for side, foot in robot.feet.items()}
         self._sole_corners: dict[tuple[str, float], np.ndarray] = {}
         self._cops: tuple = ()  # (state, step, cops): the CoPs computed once per state update
+        self._polygons_at: tuple = ()  # (state, step) the polygons below were computed at
+        self._polygons: dict = {}
 
     def cops(self, state: ModelState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The *when* CoP, the *where* CoP and the capture point (x, y)."""
@@ -123,12 +125,19 @@ class StepPlanner:
         return cops
 
     def polygon(self, state: ModelState, sides, margin: float = 0.0) -> np.ndarray:
-        """The support polygon of the soles on ``sides``, each sole shrunk by ``margin`` [m]."""
-        corners = []
-        for side in sides:
-            placement = state.frame_placement(self.sole_frames[side])
-            corners.append(self._corners(side, margin) @ placement.rotation.T + placement.translation)
-        return support_polygon(np.vstack(corners))
+        """The support polygon of the soles on ``sides``, each sole shrunk by ``margin`` [m] (computed
+        once per state update: the controller and the planner ask for the same ones)."""
+        key = (tuple(sides), margin)
+        if self._polygons_at != (state, state.step):
+            self._polygons_at, self._polygons = (state, state.step), {}
+        polygon = self._polygons.get(key)
+        if polygon is None:
+            corners = []
+            for side in sides:
+                placement = state.frame_placement(self.sole_frames[side])
+                corners.append(self._corners(side, margin) @ placement.rotation.T + placement.translation)
+            polygon = self._polygons[key] = support_polygon(np.vstack(corners))
+        return polygon
 
     def _corners(self, side: str, margin: float) -> np.ndarray:
         """A sole's corners (4 x 3, sole frame), shrunk by ``margin``, computed once."""

@@ -4,9 +4,9 @@ references, and the QP of Eq. 65–71 over contacts that come and go.
 Status (6 s runs, 25 N apart; the README's table has the sweep and the capturability bound beside
 it): on bent-knee HURON it steps and stands at 125–200 N forward (standing alone falls at 138 N)
 and 75–100 N backward (77 N), but not at 225 N forward, the issue's goal; on Talos legs at
-125–175, 225 and 250 N forward (109 N). Sideways it steps only where a step captures the
+125–200 and 250 N forward (109 N). Sideways it steps only where a step captures the
 pendulum and otherwise survives what the standing controller does; a second push of 40 N during
-the swing is absorbed within the step, one of 60 N only at some times, one of 80 N not.
+the swing is absorbed within the step, ones of 60 and 80 N only at some times.
 
 The controller is a sequence of phases with explicit transitions:
 

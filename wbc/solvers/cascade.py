@@ -33,6 +33,7 @@ below it. The weighted QP regularises ε‖x‖².
 from __future__ import annotations
 
 import math
+from collections import defaultdict
 
 import numpy as np
 
@@ -76,19 +77,33 @@ class _Objective:
         return self.H, self.g
 
 
-def _with_slacks(H: np.ndarray, g: np.ndarray, K: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+class _Slacked:
+    """The QP over (x, w) with a slack w per soft row: l ≤ S x − w ≤ u, ‖w‖²_W added; its matrices
+    kept from one control step to the next, allocated again when a size or the hard rows' sense
+    array changes (a new sense array is what tells the back end to set its workspace up again; with
+    a fresh one every step, as before, DAQP was set up cold every step a soft row existed)."""
+
+    def __init__(self) -> None:
+        self._key: tuple = ()
+
+    def __call__(self, H: np.ndarray, g: np.ndarray, K: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                  sense: np.ndarray, soft: Rows):
-    """The QP over (x, w) with a slack w per soft row: l ≤ S x − w ≤ u, ‖w‖²_W added."""
-    n, ms = H.shape[0], soft.rows
-    Hs = np.zeros((n + ms, n + ms))
-    Hs[:n, :n] = H
-    Hs[range(n, n + ms), range(n, n + ms)] = soft.weights
-    Ks = np.zeros((K.shape[0] + ms, n + ms))
-    Ks[: K.shape[0], :n] = K
-    Ks[K.shape[0]:, :n] = soft.A
-    Ks[K.shape[0]:, n:] = -np.eye(ms)
-    return (Hs, np.concatenate([g, np.zeros(ms)]), Ks, np.concatenate([lower, soft.lower]),
-            np.concatenate([upper, soft.upper]), np.concatenate([sense, np.zeros(ms, dtype=sense.dtype)]))
+        n, m, ms = H.shape[0], K.shape[0], soft.rows
+        if self._key != (n, m, ms, id(sense)) or self._sense_of is not sense:
+            self._key, self._sense_of = (n, m, ms, id(sense)), sense
+            self.H, self.g = np.zeros((n + ms, n + ms)), np.zeros(n + ms)
+            self.K = np.zeros((m + ms, n + ms))
+            self.K[m:, n:] = -np.eye(ms)
+            self.lower, self.upper = np.empty(m + ms), np.empty(m + ms)
+            self.sense = np.concatenate([sense, np.zeros(ms, dtype=sense.dtype)])
+        self.H[:n, :n] = H
+        self.H[range(n, n + ms), range(n, n + ms)] = soft.weights
+        self.g[:n] = g
+        self.K[:m, :n] = K
+        self.K[m:, :n] = soft.A
+        self.lower[:m], self.lower[m:] = lower, soft.lower
+        self.upper[:m], self.upper[m:] = upper, soft.upper
+        return self.H, self.g, self.K, self.lower, self.upper, self.sense
 
 
 class HierarchicalQP(Solver):
@@ -136,6 +151,7 @@ class HierarchicalQP(Solver):
         self.met_tolerance = met_tolerance
         self.shortcut_misses = 0
         self._backends: list = []
+        self._slacked: defaultdict[int, _Slacked] = defaultdict(_Slacked)  # per level: the slack QP's matrices
         self._version: int | None = None
 
     def _level(self, k: int):
@@ -218,7 +234,7 @@ class HierarchicalQP(Solver):
         H, g = self._objectives[k].compute(self.regularization, x_prev)
         soft, sense = level.inequalities, self._senses[k]
         if soft.rows:
-            H, g, K, lower, upper, sense = _with_slacks(H, g, K, lower, upper, sense, soft)
+            H, g, K, lower, upper, sense = self._slacked[k](H, g, K, lower, upper, sense, soft)
         result = self._level(k).solve(H, g, K, lower, upper, sense)
         z = result.z[: problem.n]
         if not result.solved or not math.isfinite(z @ z):
@@ -292,7 +308,7 @@ class WeightedQP(HierarchicalQP):
         H, g = self._objective.compute(self.regularization)
         K, lower, upper, sense = hard.A, hard.lower, hard.upper, self._sense
         if problem.soft.rows:
-            H, g, K, lower, upper, sense = _with_slacks(H, g, K, lower, upper, sense, problem.soft)
+            H, g, K, lower, upper, sense = self._slacked[0](H, g, K, lower, upper, sense, problem.soft)
         result = self._backend.solve(H, g, K, lower, upper, sense)
         x = result.z[: problem.n]
         status = [result.status]
