@@ -84,13 +84,14 @@ class _Slacked:
     a fresh one every step, as before, DAQP was set up cold every step a soft row existed)."""
 
     def __init__(self) -> None:
-        self._key: tuple = ()
+        self._shape: tuple = ()
+        self._sense_of: np.ndarray | None = None
 
     def __call__(self, H: np.ndarray, g: np.ndarray, K: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                  sense: np.ndarray, soft: Rows):
         n, m, ms = H.shape[0], K.shape[0], soft.rows
-        if self._key != (n, m, ms, id(sense)) or self._sense_of is not sense:
-            self._key, self._sense_of = (n, m, ms, id(sense)), sense
+        if self._shape != (n, m, ms) or self._sense_of is not sense:
+            self._shape, self._sense_of = (n, m, ms), sense
             self.H, self.g = np.zeros((n + ms, n + ms)), np.zeros(n + ms)
             self.K = np.zeros((m + ms, n + ms))
             self.K[m:, n:] = -np.eye(ms)
