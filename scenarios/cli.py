@@ -178,12 +178,16 @@ def _run(args) -> int:
                                                control_period=args.control_period, faults=_faults(args))
     if args.weight_estimate is not None:
         scenario = _with_standing(scenario, weight_estimate_hz=args.weight_estimate)
-    if args.capture_law:
-        from .controllers import StandingGains
+    from .controllers import StandingGains
 
+    if args.capture_law:
         capture = StandingGains.capture()
         scenario = _with_standing(scenario, **{name: getattr(capture, name)
                                                for name in ("linear", "capture_gain", "capture_speed")})
+    if args.quiet_feet:
+        quiet = StandingGains.quiet()
+        scenario = _with_standing(scenario, **{name: getattr(quiet, name)
+                                               for name in ("force_weight", "force_rate_weight", "min_corner_load")})
     _writable_folder(args.out, "--out")  # the outputs' places, checked before the run
     if args.record:
         _writable_folder(os.path.dirname(os.path.abspath(args.record)), "--record")
@@ -346,6 +350,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="the standing controller's L_x from the capture point instead of the thesis's sliding "
                           "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "
                           "from 100 N)")
+    run.add_argument("--quiet-feet", action="store_true",
+                     help="the standing controller's soles kept loaded at every corner and their forces kept from "
+                          "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
+                          "topples at 45 N backward)")
     run.add_argument("--viewer-address", default="127.0.0.1", metavar="ADDRESS",
                      help="the interface the viewer's web page is served on (default: this machine only; "
                           "0.0.0.0 shares it with the network)")

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from wbc.errors import FormulationError
+from wbc.errors import FormulationError, ParameterError
 from wbc.expression import RowBlock
 from wbc.state import ModelState
 from wbc.task import Task
@@ -15,6 +15,7 @@ from ._select import vector
 
 if TYPE_CHECKING:  # pragma: no cover
     from wbc.formulation import Stack
+    from wbc.solvers import Solution
 
 
 class ForceRegularizationTask(Task):
@@ -25,11 +26,22 @@ class ForceRegularizationTask(Task):
     wrench, so that the cost is the corner formulation's ‖f‖² (it spreads the
     load over the sole instead of drawing the CoP to the sole frame's origin).
     Removed with its contact.
+
+    ``rate`` > 0 also keeps the forces near the last solution's: the cost (per unit
+    of the stack weight) is ‖f − f_ref‖² + rate ‖f − f_prev‖², written as one set of
+    rows √(1 + rate) (f − (f_ref + rate f_prev)/(1 + rate)), the same cost but for a
+    constant. The equations of motion fix only the feet's net wrench; how it is
+    shared between them (and squeezed) is left to this task, and without the rate
+    term the QP returns a distribution that can switch from one control step to the
+    next. :meth:`follow` gives it each solution's forces (until then f_prev = f_ref).
     """
 
-    def __init__(self, contact: str, reference=None, name: str | None = None) -> None:
+    def __init__(self, contact: str, reference=None, rate: float = 0.0, name: str | None = None) -> None:
         self.contact = contact
         self.name = name or f"force_reg:{contact}"
+        if not (np.isfinite(rate) and rate >= 0):
+            raise ParameterError(f"{self.name}: rate must be a finite number >= 0, got {rate}")
+        self.rate = float(rate)
         self._reference = reference
 
     def bind(self, stack: "Stack") -> None:
@@ -41,12 +53,21 @@ class ForceRegularizationTask(Task):
         self._map = contact.force_components()
         self.row_names = list(contact.component_names)
         self.reference = vector(0.0 if self._reference is None else self._reference, self._map.shape[0], self.name)
+        self.previous = self.reference.copy()
+        self._scale = np.sqrt(1.0 + self.rate)
 
     def setup(self, rows: RowBlock) -> None:
-        rows.A[self.blocks[0]][:] = self._map
+        np.multiply(self._map, self._scale, out=rows.A[self.blocks[0]])
 
     def write(self, state: ModelState, rows: RowBlock) -> None:
-        rows.target[:] = self.reference
+        np.multiply(self.previous, self.rate, out=rows.target)
+        rows.target += self.reference
+        rows.target /= self._scale
+
+    def follow(self, solution: "Solution") -> None:
+        """Take f_prev from a solution (a solution without this contact leaves it as it was)."""
+        if self.blocks[0] in solution.layout:
+            np.matmul(self._map, solution.force(self.contact), out=self.previous)
 
 
 class TorqueRegularizationTask(Task):

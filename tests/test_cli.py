@@ -34,6 +34,13 @@ def test_the_capture_law_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert metrics["steady_state_com_error_m"] < 1e-3
 
 
+def test_the_quiet_feet_flag_names_itself_in_the_summary(tmp_path, capsys):
+    assert main(["run", "quiet-standing", "--quiet-feet", "--out", str(tmp_path)]) == 0
+    assert "approach 2, solver hqp, quiet feet: recovered" in capsys.readouterr().out
+    metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
+    assert metrics["steady_state_com_error_m"] < 1e-3
+
+
 def test_run_writes_metrics_log_and_plots(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--out", str(tmp_path)]) == 0
     folder = tmp_path / "quiet-standing"

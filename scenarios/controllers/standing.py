@@ -101,7 +101,11 @@ class StandingGains:
     :meth:`StandingPushRecovery.compensate`); lateral, the lateral CoM law: ``"pd"`` (lateral_kp,
     at the posture's level) or ``"capture"`` (L̇_y on top from the lateral capture point, gain
     capture_gain [1/s], the CoP kept lateral_margin [m] inside the feet; see
-    :meth:`StandingPushRecovery._capture`).
+    :meth:`StandingPushRecovery._capture`); force_weight, the contact forces' regularisation
+    at the posture's level, and force_rate_weight, its pull to the last control step's forces
+    (:class:`tasks.ForceRegularizationTask`'s rate; 0: none); min_corner_load, the share of the
+    model's weight each corner of each sole carries at least (:class:`tasks.PlanarContact`'s
+    ``f_min``; 0: none). :meth:`quiet` sets the last three.
     """
 
     linear: str = "sliding_mode"
@@ -126,6 +130,8 @@ class StandingGains:
     spin_damping: float = 10.0
     secondary_weight: float = 1e-2
     force_weight: float = 1e-6
+    force_rate_weight: float = 0.0
+    min_corner_load: float = 0.0
     limit_horizon: float = 0.05
     k: float = 1.0
     rho: float = 3.0
@@ -157,6 +163,10 @@ class StandingGains:
         if not (self.capture_gain >= 0 and self.capture_speed > 0):
             raise ParameterError(f"need capture_gain >= 0 [1/s] and capture_speed > 0 [m/s], got "
                                  f"{self.capture_gain!r}, {self.capture_speed!r}")
+        if not (self.force_weight > 0 and self.force_rate_weight >= 0 and 0 <= self.min_corner_load < 0.125):
+            raise ParameterError(f"need force_weight > 0, force_rate_weight >= 0 and 0 <= min_corner_load < 0.125 (a "
+                                 f"share of the weight per sole corner), got {self.force_weight!r}, "
+                                 f"{self.force_rate_weight!r}, {self.min_corner_load!r}")
         if not 0 <= self.reflex_off <= self.reflex_on:
             raise ParameterError(f"need 0 <= reflex_off <= reflex_on, got {self.reflex_off}, {self.reflex_on}")
 
@@ -204,6 +214,20 @@ class StandingGains:
         return cls(linear="capture", capture_gain=1.0, capture_speed=0.05)
 
     @classmethod
+    def quiet(cls) -> "StandingGains":
+        """Approach 2 with the feet kept loaded and their forces kept from switching, for quality
+        sideways: every sole corner carries at least 4 % of the weight (min_corner_load), and the
+        forces are pulled to the last step's at 1e-4 (force_rate_weight) with the pull to zero
+        lowered to 1e-8 (force_weight; at 1e-6 it pulls to the least-norm split, which switches).
+        Not the thesis's: its QP has neither. A sideways push otherwise unloads the far foot, which
+        slides and lands with a jolt, and the split of the load between the feet switches from
+        one step to the next (chattering index 0.25–0.32 at 40–60 N to the left on HURON; 0.019
+        with these). The price: corners loaded evenly keep the CoP within 1.4 cm behind HURON's
+        ankle (its heel is 5 cm behind it), and a 45 N backward push that approach 2 survives
+        with its heels lifting topples it; see the README's table."""
+        return cls(force_weight=1e-8, force_rate_weight=1e-4, min_corner_load=0.04)
+
+    @classmethod
     def constant_rate(cls) -> "StandingGains":
         """Sec. 5.3's CRL-SMC comparison: ṡ = −k sgn(s), λ = 2.2, k = 0.05."""
         return cls(reaching="constant_rate", lam=2.2, k=0.05)
@@ -239,7 +263,9 @@ class StandingPushRecovery(Controller):
         self.state = ModelState(robot)
         self.home = np.zeros(robot.na) if home is None else np.asarray(home, float)
         # the planar model's foot is welded to the world: no contact forces, τ = M q̈ + h (Eq. 55–58)
-        contacts = [PlanarContact(robot, side, mu=mu) for side in robot.feet] if robot.floating_base else []
+        corner_load = g.min_corner_load * self.state.mass * GRAVITY
+        contacts = ([PlanarContact(robot, side, mu=mu, f_min=corner_load) for side in robot.feet]
+                    if robot.floating_base else [])
         self.stack = stack = Stack(robot, contacts)
         if solver == "hqp":
             stack.add_constraint(TorqueLimits())
@@ -272,8 +298,10 @@ class StandingPushRecovery(Controller):
         if robot.floating_base:
             stack.add(AngularMomentumTask(axes="xz", damping=g.spin_damping, name="H_xz"), priority=2,
                       weight=g.secondary_weight)
-        for contact in contacts:  # spread the forces, at the posture's level (a level of its own costs a QP)
-            stack.add(ForceRegularizationTask(contact.name), priority=2, weight=g.force_weight)
+        # spread the forces (and with a rate, keep their split from switching) at the posture's level
+        # (a level of its own costs a QP)
+        self.force_tasks = [stack.add(ForceRegularizationTask(contact.name, rate=g.force_rate_weight / g.force_weight),
+                                      priority=2, weight=g.force_weight) for contact in contacts]
         self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure="previous")
         self.fz_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
         self.cop_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
@@ -434,6 +462,8 @@ class StandingPushRecovery(Controller):
         h_y = self.angular_target(cop_x, fz_filtered, com_acc)
         self.angular.set_target({"Hy": h_y})
         solution = self.qp.solve(self.stack.build(s))
+        for task in self.force_tasks:
+            task.follow(solution)
         surface = (float(self.law.surface(s.com[0] - self.linear.position[0], s.com_velocity[0] - self.linear.velocity[0]))
                    if isinstance(self.law, SlidingMode) else float("nan"))
         values = {"h_y_desired": h_y, "l_x_desired": s.mass * com_acc, "sliding_surface": surface,
