@@ -353,7 +353,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet-feet", action="store_true",
                      help="the standing controller's soles kept loaded at every corner and their forces kept from "
                           "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
-                          "topples at 45 N backward)")
+                          "topples from 25 N backward)")
     run.add_argument("--viewer-address", default="127.0.0.1", metavar="ADDRESS",
                      help="the interface the viewer's web page is served on (default: this machine only; "
                           "0.0.0.0 shares it with the network)")
