@@ -50,9 +50,8 @@ def test_the_rate_rows_are_the_pull_to_zero_plus_the_pull_to_the_last_forces(hur
     two_tasks = WeightedQP().solve(twin.build(state))
     np.testing.assert_allclose(pulled.x, two_tasks.x, atol=1e-5 * np.abs(two_tasks.x).max())
 
-    alone = ForceRegularizationTask
     plain = _standing_stack(huron_bent, state, np.array([0.0, 0.03, 0.0]),
-                            [(alone(side), weight) for side in huron_bent.feet])
+                            [(ForceRegularizationTask(side), weight) for side in huron_bent.feet])
     unpulled = WeightedQP().solve(plain.build(state))
     lateral_force = lambda s: s.force("left")[1]  # noqa: E731 - the split of the sideways force
     # the pull holds the left foot's sideways force nearer the first solution's than the plain task does
