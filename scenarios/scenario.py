@@ -202,7 +202,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
     steps = int(round(scenario.duration / dt))
     ankle_x = _ankle_x(robot, controller.state, q0)
     names = ("t", "com", "com_velocity", "com_reference", "cop", "cop_contacts", "tau", "q", "foot_fz",
-             "foot_contact", "soles", "sole_corners", "push", "violation", "qp_ok", "qp_partial",
+             "foot_contact", "foot_on_ground", "soles", "sole_corners", "push", "violation", "qp_ok", "qp_partial",
              "time_us", "sensor_substituted") + tuple(controller.log_names)
     soles = [robot.frame_id(foot.sole_frame) for foot in robot.feet.values()]
     corners = [[robot.frame_id(c) for c in robot.corner_frames(side)] for side in robot.feet] if robot.floating_base else []
@@ -259,6 +259,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
         log["q"].append(q[robot.nq - robot.na :].copy())
         log["foot_fz"].append([foot.normal_force for foot in measurement.feet.values()])
         log["foot_contact"].append([foot.contact for foot in measurement.feet.values()])
+        log["foot_on_ground"].append(sim.feet_on_ground())
         log["soles"].append([state.frame_placement(fid).translation.copy() for fid in soles])
         log["sole_corners"].append([[state.frame_placement(fid).translation.copy() for fid in foot] for foot in corners])
         for name in controller.log_names:

@@ -1,7 +1,7 @@
 """Metrics that hold when the feet move, per axis (x and y, world frame):
 
 * ``support_margin_min_m``: the smallest signed distance of the measured CoP to the support
-  polygon of the moment (the soles measured in contact; positive inside), after the first push.
+  polygon of the moment (the soles on the ground; positive inside), after the first push.
   ``com_outside_support_s``: time the CoM's ground projection spent outside that polygon.
 * ``settled_x_s`` / ``settled_y_s``: from the onset of the last push to the first instant after
   which the CoM stays inside the support polygon and its speed along that axis stays below
@@ -14,8 +14,13 @@
   the lift-off ramp included, to touchdown), ``touchdown_error_x_m`` / ``touchdown_error_y_m``
   (where the sole landed minus the last planned foothold).
 * ``foot_slip_m``: the largest horizontal displacement of a sole frame within one interval of
-  continuous measured contact (intervals shorter than ``MIN_CONTACT`` left out): sliding, and
+  continuous contact (intervals shorter than ``MIN_CONTACT`` left out): sliding, and
   the sole frame moving when the foot rocks on an edge.
+
+"On the ground" is the simulator's contact (``log["foot_on_ground"]``), not the ankle sensors'
+reading above 10 N (``log["foot_contact"]``, what the controller sees): a swinging foot's inertia
+reads as 12–15 N there, and a swing read as contact counted 104 mm of "slip" in
+``step-forward-150N``.
 """
 
 from __future__ import annotations
@@ -30,8 +35,8 @@ MIN_CONTACT = 0.02  # s
 
 def support_margins(log: dict) -> tuple[np.ndarray, np.ndarray]:
     """Per sample, the CoP's and the CoM's signed distance [m] to the polygon of the soles measured in
-    contact (``log["sole_corners"]``: samples x feet x 4 x 3); NaN with no foot in contact."""
-    corners, contact = log["sole_corners"], log["foot_contact"] > 0.5
+    on the ground (``log["sole_corners"]``: samples x feet x 4 x 3); NaN with no foot on the ground."""
+    corners, contact = log["sole_corners"], log["foot_on_ground"] > 0.5
     cop, com = log["cop"], log["com"]
     cop_margin = np.full(len(cop), np.nan)
     com_margin = np.full(len(cop), np.nan)
@@ -113,5 +118,5 @@ def compute_step_metrics(log: dict, steps: list[dict], first: float, onset: floa
         out.update(settling_times(t, log["com_velocity"], com_margin, onset))
     records = step_records(steps)
     out.update({"steps_taken": len(steps), "steps": records,
-                "foot_slip_m": foot_slip(t, log["soles"], log["foot_contact"])})
+                "foot_slip_m": foot_slip(t, log["soles"], log["foot_on_ground"])})
     return out

@@ -37,18 +37,26 @@ def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swin
     # its reference; the bound catches a sole that lands nowhere near its plan
     assert abs(first["touchdown_error_x_m"]) < 0.25 and abs(first["touchdown_error_y_m"]) < 0.1
     assert _after_touchdown(result) >= 2.0
+    # the swing foot is off the ground in the middle of its swing (the simulator's contact; the ankle
+    # sensor reads its inertia as 10-15 N of load there), and no sole slides far while it is down
+    single = np.flatnonzero(log["phase"] == 1.0)
+    swing = single[: np.argmax(np.diff(single) > 1)] if np.any(np.diff(single) > 1) else single
+    middle = swing[len(swing) // 4 : -len(swing) // 4]
+    side = ["left", "right"].index(first["swing"])  # both robots list their feet left, right
+    assert not log["foot_on_ground"][middle, side].any()
+    assert m["foot_slip_m"] < 0.05
     tail = log["t"] >= log["t"][-1] - 0.5
     assert np.all(log["phase"][tail] == 0.0)  # the standing controller is back in charge
-    assert np.all(log["foot_contact"][tail] > 0.5)  # both soles on the ground...
+    assert np.all(log["foot_on_ground"][tail] > 0.5)  # both soles on the ground...
     assert np.all(np.abs(log["sole_corners"][tail][..., 2]) < 0.005)  # ...and flat on it: every corner
     assert np.all(np.linalg.norm(log["com_velocity"][tail][:, :2], axis=1) < 0.05)
     assert m["settled_x_s"] is not None and m["settled_y_s"] is not None  # settled over the new support
 
 
-def test_support_margins_follow_the_feet_in_contact():
+def test_support_margins_follow_the_feet_on_the_ground():
     square = np.array([[0.1, 0.05, 0.0], [0.1, -0.05, 0.0], [-0.1, -0.05, 0.0], [-0.1, 0.05, 0.0]])
     corners = np.array([[square + [0, 0.1, 0], square + [0, -0.1, 0]]] * 3)  # left, right soles, 3 samples
-    log = {"sole_corners": corners, "foot_contact": np.array([[1, 1], [1, 0], [0, 0]], float),
+    log = {"sole_corners": corners, "foot_on_ground": np.array([[1, 1], [1, 0], [0, 0]], float),
            "cop": np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]),
            "com": np.array([[0.0, 0.12, 0.6], [0.0, 0.12, 0.6], [0.0, 0.0, 0.6]])}
     cop_margin, com_margin = support_margins(log)

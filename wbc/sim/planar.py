@@ -149,6 +149,13 @@ class PlanarSim:
         except StateError:
             return np.full(3, np.nan)
 
+    def feet_on_ground(self) -> list[bool]:
+        """The welded foot touches the ground while it carries a normal force."""
+        try:
+            return [self.measure()[1] > 0]
+        except StateError:
+            return [False]
+
     def fallen(self, q: np.ndarray, cop: np.ndarray) -> str | None:
         back, front = self.sole
         if not -back <= cop[0] <= front:

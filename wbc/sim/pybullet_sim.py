@@ -399,6 +399,12 @@ class PybulletSim:
             return np.full(3, np.nan)
         return cop_from_points([p for _, p, _ in points], forces)
 
+    def feet_on_ground(self) -> list[bool]:
+        """Whether each foot (in the robot's order) touches the ground, from pybullet's contact points.
+        Not from the ankle sensors: they read a swinging foot's inertia as 10–15 N of load."""
+        touching = {link for link, _, force in self.contact_points() if force > 0}
+        return [link in touching for link in self._foot_links]
+
     def fallen(self, q: np.ndarray, cop: np.ndarray | None = None, max_tilt: float = 0.6) -> str | None:
         """Why the robot counts as fallen, or None: base tilt [rad], base height below
         60 % of its height at reset, or a contact other than the soles."""
