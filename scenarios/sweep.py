@@ -4,7 +4,8 @@ rerun resumes.
 
 A trial is one push (from 1 s, at ``height`` above the hip) on one controller and robot, run 2 s
 past the push. Its row holds the trial's fields, whether it fell and how it survived (feet flat,
-rocked, a step), the peaks, and ``status`` ("ok", or "failed" with the error after one retry).
+rocked, a step), the peaks, the chattering index, and ``status`` ("ok", or "failed" with the error
+after one retry).
 The table (Parquet) is sorted by the trial's key, so it is the same whatever the number of
 workers: the trials are deterministic (no noise) and share nothing; only ``wall_s`` differs.
 
@@ -103,7 +104,8 @@ def run_trial(trial: Trial, timeout_s: float | None = None) -> dict:
     m = run(trial.scenario(), on_step=guard).metrics
     return {**asdict(trial), "status": "ok", "error": "", "fell": bool(m["fell"]), "outcome": outcome_of(m),
             "cop_peak_m": m["cop_peak_m"], "cop_peak_y_m": m["cop_peak_y_m"], "recovery_time_s": m["recovery_time_s"],
-            "steps_taken": int(m.get("steps_taken") or 0), "attempts": 1, "wall_s": time.perf_counter() - started}
+            "chattering_index": m["chattering_index"], "steps_taken": int(m.get("steps_taken") or 0), "attempts": 1,
+            "wall_s": time.perf_counter() - started}
 
 
 def attempt(trial: Trial, runner: Callable = run_trial, timeout_s: float | None = None) -> dict:
@@ -118,7 +120,8 @@ def attempt(trial: Trial, runner: Callable = run_trial, timeout_s: float | None 
         except Exception as exc:  # a crash or a timeout: retried once, then recorded
             error = f"{type(exc).__name__}: {exc}"
     return {**asdict(trial), "status": "failed", "error": error, "fell": None, "outcome": "", "cop_peak_m": None,
-            "cop_peak_y_m": None, "recovery_time_s": None, "steps_taken": 0, "attempts": 2, "wall_s": 0.0}
+            "cop_peak_y_m": None, "recovery_time_s": None, "chattering_index": None, "steps_taken": 0, "attempts": 2,
+            "wall_s": 0.0}
 
 
 def _load(path: str):
@@ -193,11 +196,17 @@ def _lost(exc: Exception) -> Callable:
     return runner
 
 
+#: Quality is read well inside what a controller survives: up to this share of its robust maximum.
+QUALITY_SHARE = 0.6
+
+
 def maxima(table):
     """Per controller, robot, fault, direction, height and duration: the robust maximum over the
     table's forces (the largest force below which every force of the grid survived; None if the
     smallest fell), the first fall (None: none in the grid, the maximum then only a lower bound),
-    and the first failed trial (unknown: it stops the count; None: none)."""
+    the first failed trial (unknown: it stops the count; None: none), and ``chattering_max``, the
+    largest chattering index of the pushes up to ``QUALITY_SHARE`` of the robust maximum (None:
+    no such push, or a table from before the column)."""
     import pandas as pd
 
     group = [name for name in KEY if name != "force_n"]
@@ -212,6 +221,10 @@ def maxima(table):
                 first_fall = force
                 break
             maximum = force
+        quality = None
+        if maximum is not None and "chattering_index" in trials:
+            inside = trials[trials["force_n"] <= QUALITY_SHARE * maximum]["chattering_index"].dropna()
+            quality = float(inside.max()) if len(inside) else None
         rows.append({**dict(zip(group, key)), "robust_maximum_n": maximum, "first_fall_n": first_fall,
-                     "first_failed_n": first_failed})
+                     "first_failed_n": first_failed, "chattering_max": quality})
     return pd.DataFrame(rows).astype(object).where(lambda frame: frame.notna(), None)

@@ -116,3 +116,19 @@ def test_the_ankle_bound_and_the_pictures(tmp_path):
     paths += survival_maps(table, str(tmp_path))
     assert all((tmp_path / p.split("/")[-1]).stat().st_size > 1000 for p in paths) and len(paths) == 3
     assert fig41(summary[summary["direction_deg"] != 0.0], str(tmp_path / "none.png")) is None
+    assert summary["chattering_max"].isna().all()  # the fake rows have no chattering index
+
+
+def test_quality_is_the_worst_chattering_well_inside_the_robust_maximum():
+    import pandas as pd
+
+    from scenarios.sweep import KEY, QUALITY_SHARE, maxima
+
+    forces = [20.0, 40.0, 60.0, 80.0, 100.0, 120.0]
+    rows = [{**{name: getattr(trial, name) for name in KEY}, "status": "ok", "fell": trial.force_n > 100,
+             "chattering_index": trial.force_n / 1000}  # worse with the force: 0.02 ... 0.12
+            for trial in grid(["approach2"], ["huron"], 1, forces)]
+    summary = maxima(pd.DataFrame(rows))
+    assert summary["robust_maximum_n"].iloc[0] == 100.0
+    assert summary["chattering_max"].iloc[0] == pytest.approx(60.0 / 1000)  # the largest push <= 60 % of 100 N
+    assert QUALITY_SHARE == 0.6
