@@ -224,7 +224,7 @@ class StandingGains:
         one step to the next (chattering index 0.25–0.32 at 40–60 N to the left on HURON; 0.019
         with these). The price: corners loaded evenly keep the CoP within 1.4 cm behind HURON's
         ankle (its heel is 5 cm behind it): pushed backward it topples from 25 N, where approach 2
-        survives 50 N with its heels lifting; see the README's table."""
+        survives 60 N with its heels lifting; see the README's tables."""
         return cls(force_weight=1e-8, force_rate_weight=1e-4, min_corner_load=0.04)
 
     @classmethod
