@@ -34,8 +34,8 @@ MIN_CONTACT = 0.02  # s
 
 
 def support_margins(log: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Per sample, the CoP's and the CoM's signed distance [m] to the polygon of the soles measured in
-    on the ground (``log["sole_corners"]``: samples x feet x 4 x 3); NaN with no foot on the ground."""
+    """Per sample, the CoP's and the CoM's signed distance [m] to the polygon of the soles on the
+    ground (``log["sole_corners"]``: samples x feet x 4 x 3); NaN with no foot on the ground."""
     corners, contact = log["sole_corners"], log["foot_on_ground"] > 0.5
     cop, com = log["cop"], log["com"]
     cop_margin = np.full(len(cop), np.nan)
