@@ -132,6 +132,7 @@ class PybulletSim:
         self.robot = robot
         self.dt = dt
         self.time = 0.0
+        self._points: list | None = None  # this step's contact points, read on demand
         self.ft_noise = ft_noise
         self.faults = faults = faults or Faults()
         unknown = sorted({d.foot for d in faults.dropout} - set(robot.feet))
@@ -213,6 +214,7 @@ class PybulletSim:
 
     def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
         """Put the robot at Pinocchio (q, v)."""
+        self._points = None
         v = np.zeros(self.robot.nv) if v is None else v
         s = from_pinocchio(q, v, *self.inertial)
         p, c = self.p, self.client
@@ -272,6 +274,7 @@ class PybulletSim:
                 p.applyExternalForce(self.body, self.link_index[push.body] if push.body else -1, push.force,
                                      self.push_point(push), p.WORLD_FRAME, physicsClientId=c)
         p.stepSimulation(physicsClientId=c)
+        self._points = None
         self.time += self.dt
 
     def check_pushes(self, pushes) -> None:
@@ -361,9 +364,12 @@ class PybulletSim:
                          state[4][2] + r[6] * x + r[7] * y + r[8] * z])
 
     def contact_points(self) -> list[tuple[int, tuple[float, float, float], float]]:
-        """(link, world position on the ground, normal force) of every robot–ground contact."""
-        points = self.p.getContactPoints(self.body, self.plane, physicsClientId=self.client)
-        return [(cp[3], cp[6], cp[9]) for cp in points]
+        """(link, world position on the ground, normal force) of every robot–ground contact (read once
+        per simulator step: the reference CoP, the feet on the ground and the fall check share it)."""
+        if self._points is None:
+            points = self.p.getContactPoints(self.body, self.plane, physicsClientId=self.client)
+            self._points = [(cp[3], cp[6], cp[9]) for cp in points]
+        return self._points
 
     def measurement(self, contact_threshold: float = 10.0) -> Measurement:
         """Each foot's ground wrench from its ankle sensor (foot weight removed), whether it is in
