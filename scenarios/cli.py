@@ -181,14 +181,11 @@ def _run(args) -> int:
         scenario = _with_standing(scenario, weight_estimate_hz=args.weight_estimate)
     from .controllers import StandingGains
 
-    if args.capture_law:
-        capture = StandingGains.capture()
-        scenario = _with_standing(scenario, **{name: getattr(capture, name)
-                                               for name in ("linear", "capture_gain", "capture_speed")})
-    if args.quiet_feet:
-        quiet = StandingGains.quiet()
-        scenario = _with_standing(scenario, **{name: getattr(quiet, name)
-                                               for name in ("force_weight", "force_rate_weight", "min_corner_load")})
+    presets = [(args.capture_law, StandingGains.capture(), ("linear", "capture_gain", "capture_speed")),
+               (args.quiet_feet, StandingGains.quiet(), ("force_weight", "force_rate_weight", "min_corner_load"))]
+    for wanted, preset, fields in presets:  # each flag takes its preset's own fields, so that they combine
+        if wanted:
+            scenario = _with_standing(scenario, **{name: getattr(preset, name) for name in fields})
     _writable_folder(args.out, "--out")  # the outputs' places, checked before the run
     if args.record:
         _writable_folder(os.path.dirname(os.path.abspath(args.record)), "--record")

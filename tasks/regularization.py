@@ -65,8 +65,9 @@ class ForceRegularizationTask(Task):
         rows.target /= self._scale
 
     def follow(self, solution: "Solution") -> None:
-        """Take f_prev from a solution (a solution without this contact leaves it as it was)."""
-        if self.blocks[0] in solution.layout:
+        """Take f_prev from a solution (a solution without this contact leaves it as it was; without
+        a rate there is nothing to take)."""
+        if self.rate and self.blocks[0] in solution.layout:
             np.matmul(self._map, solution.force(self.contact), out=self.previous)
 
 
