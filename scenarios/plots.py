@@ -1,7 +1,8 @@
 """Plots of a run, like the thesis's Fig. 20-23: torques, joint angles, CoP and CoM
 against time, the push interval shaded; for a stepping run (a log with ``phase``) also
-``stepping.png``: the soles and the swing reference (x, z), the CoM, the capture point
-and the CoP its reference asks for (x, y), and each foot's normal force, the swing and landing phases shaded."""
+``stepping.png``: the soles and the swing reference (x, z), the CoM, the capture point, the CoP its
+reference asks for and the CMP of the QP's contact forces (x, y; the capture point diverges from the
+CMP), and each foot's normal force, the swing and landing phases shaded."""
 
 from __future__ import annotations
 
@@ -62,7 +63,11 @@ def _stepping_figure(log: dict, out_dir: str, title: str) -> str:
         axes[1].plot(t, log["com"][:, k], lw=1.2, label=f"CoM {axis}")
         axes[1].plot(t, log[f"capture_{axis}"], "--", lw=1.0, label=f"capture point {axis}")
         axes[1].plot(t, log[f"cop_target_{axis}"], ":", lw=1.2, label=f"CoP asked for {axis}")
+        axes[1].plot(t, log[f"qp_cmp_{axis}"], "-.", lw=0.8, label=f"QP's CMP {axis}")
     axes[1].set_ylabel("[m]")
+    shown = np.concatenate([log["com"][:, :2].ravel(), log["capture_x"], log["capture_y"]])
+    shown = shown[np.isfinite(shown)]
+    axes[1].set_ylim(shown.min() - 0.1, shown.max() + 0.1)  # the CMP swings far off when a sole barely touches
     weight = float(np.median(log["foot_fz"].sum(axis=1)))
     axes[2].set_ylim(-0.2 * weight, 2.5 * weight)  # the touchdown impacts, 10x the weight for 1 ms, clipped
     axes[2].set_ylabel("normal force [N]")

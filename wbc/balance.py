@@ -73,6 +73,18 @@ def capture_point(com: np.ndarray, com_velocity: np.ndarray, gravity: float = GR
     return c[:2] + velocity / omega
 
 
+def centroidal_moment_pivot(com: np.ndarray, force: np.ndarray, ground_height: float = 0.0) -> np.ndarray:
+    """The centroidal moment pivot (x, y): where the line through the CoM along the ground reaction
+    ``force`` meets the ground (z = ``ground_height``), c − (c_z − z_g) F_xy / F_z. The CoM moves
+    as c̈_xy = ω² (c − CMP) whatever the angular momentum does, so the capture point diverges from
+    the CMP (ξ̇ = ω (ξ − CMP)), which equals the CoP only while Ḣ = 0 (Popovic, Goswami and Herr,
+    2005; not in the thesis, whose Ch. 7 assumes Ḣ = 0). NaN when F_z is not positive (no support)."""
+    c, f = np.asarray(com, float), np.asarray(force, float)
+    if not f[2] > 1e-9:
+        return np.full(2, np.nan)
+    return c[:2] - (c[2] - ground_height) * f[:2] / f[2]
+
+
 def capturable_impulse(mass: float, com_height: float, com_x: float, stance_edge: float, new_edge: float,
                        step_time: float, gravity: float = GRAVITY) -> float:
     """The largest horizontal impulse [N s] the linear inverted pendulum captures with one step: the CoP

@@ -54,7 +54,7 @@ from tasks import (AngularMomentumTask, AsTask, ForceRegularizationTask, FrameOr
                    LinearMomentumTask, PlanarContact, PostureTask, TorqueLimits)
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.controller import Controller, Measurement, StepInfo
-from wbc.balance import GRAVITY, capture_point, nearest_in_polygon, polygon_margin
+from wbc.balance import GRAVITY, capture_point, centroidal_moment_pivot, nearest_in_polygon, polygon_margin
 from wbc.errors import ParameterError
 from wbc.trajectories import BezierCom, GaussianSwing
 
@@ -464,7 +464,8 @@ class SteppingRecovery(Controller):
 
     log_names = STANDING_LOG + ("phase", "when_margin", "when_cop_x", "when_cop_y", "where_cop_x", "where_cop_y",
                                 "capture_x", "capture_y", "capture_margin", "cop_target_x", "cop_target_y",
-                                "swing_ref_x", "swing_ref_y", "swing_ref_z")
+                                "swing_ref_x", "swing_ref_y", "swing_ref_z", "qp_cop_x", "qp_cop_y", "qp_cmp_x",
+                                "qp_cmp_y")
 
     def __init__(self, robot: Robot, gains: SteppingGains | None = None, approach: int = 2, mu: float = 0.9,
                  dt: float = 1e-3) -> None:
@@ -513,6 +514,10 @@ class SteppingRecovery(Controller):
         reference = np.full(3, np.nan)
         target = self.stepping.cop_target if isinstance(current, (Swing, Landing)) else np.full(2, np.nan)
         out.update({"cop_target_x": target[0], "cop_target_y": target[1]})
+        # what the QP's contact forces do: their CoP, and the CMP the capture point diverges from
+        force, cop = solution.contact_resultant() if solution is not None else (np.zeros(3), np.full(3, np.nan))
+        cmp = centroidal_moment_pivot(state.com, force, cop[2]) if np.isfinite(cop[2]) else np.full(2, np.nan)
+        out.update({"qp_cop_x": cop[0], "qp_cop_y": cop[1], "qp_cmp_x": cmp[0], "qp_cmp_y": cmp[1]})
         markers = {"capture": np.array([[capture[0], capture[1], 0.0]])}
         com_reference = None
         if isinstance(current, (Swing, Landing)):

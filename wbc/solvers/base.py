@@ -61,6 +61,18 @@ class Solution:
         """World positions (k x 3) and forces (k x 3) at a contact's points (a sole's corners)."""
         return self.problem.contacts[contact].point_forces(self.problem.state, self.force(contact))
 
+    def contact_resultant(self) -> tuple[np.ndarray, np.ndarray]:
+        """The contacts' net force (world, 3) and the point where its vertical part acts, the CoP of
+        all the contact points together (world, 3; NaN when their normal forces do not add up to a
+        positive push on the robot)."""
+        force, moment, vertical = np.zeros(3), np.zeros(3), 0.0
+        for name in self.problem.contacts:
+            points, forces = self.point_forces(name)
+            force += forces.sum(axis=0)
+            moment += points.T @ forces[:, 2]
+            vertical += forces[:, 2].sum()
+        return force, (moment / vertical if vertical > 1e-9 else np.full(3, np.nan))
+
     def normal_force(self, contact: str) -> float:
         """The normal force of a contact [N]."""
         return self.problem.contacts[contact].normal_force(self.force(contact))
