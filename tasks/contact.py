@@ -79,6 +79,10 @@ class PointContact(_ContactBase):
         frame = state.frame(self.frame_id)
         return frame.position[None].copy(), (frame.rotation @ value)[None]
 
+    def resultant(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        frame = state.frame(self.frame_id)
+        return frame.rotation @ value, frame.position.copy()
+
 
 class PlanarContact(_ContactBase):
     """A flat sole: the sole frame is fixed (6 rows) and the ground acts on it by one
@@ -123,6 +127,14 @@ class PlanarContact(_ContactBase):
         R, p = frame.rotation, frame.position
         local = corner_distribution(self.sole, value)
         return p + self.corners @ R.T, local @ R.T
+
+    def resultant(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The wrench's force in world axes and its centre of pressure on the sole plane (world; the
+        sole origin when the normal force is not positive)."""
+        frame = state.frame(self.frame_id)
+        f, tau = value[:3], value[3:]
+        cop = np.array([-tau[1] / f[2], tau[0] / f[2], 0.0]) if f[2] > 1e-9 else np.zeros(3)
+        return frame.rotation @ f, frame.position + frame.rotation @ cop
 
 
 class RigidContact(Constraint):

@@ -10,6 +10,8 @@ import robots
 from scenarios.controllers.step_planner import PlannerGains, StepPlanner
 from scenarios.controllers.stepping import SteppingGains, SteppingStack
 from scenarios.controllers.swing_ik import SwingLegIK
+from tasks import PlanarContact, PointContact
+from wbc.task import Contact
 from wbc.testing import check_solution
 from wbc import ModelState
 from wbc.balance import capture_point, centroidal_moment_pivot, nearest_in_polygon, polygon_margin
@@ -236,3 +238,22 @@ def test_the_centroidal_moment_pivot_is_where_the_ground_force_line_meets_the_gr
     np.testing.assert_allclose(centroidal_moment_pivot(com, force, ground_height=pivot[2]), pivot[:2])
     np.testing.assert_allclose(centroidal_moment_pivot(com, [0.0, 0.0, 360.0]), com[:2])
     assert np.isnan(centroidal_moment_pivot(com, [10.0, 0.0, 0.0])).all()  # in flight there is none
+
+
+def test_each_contacts_resultant_is_the_one_of_its_point_forces(huron_bent):
+    """PlanarContact's and PointContact's direct resultants (force, CoP) equal the generic one built
+    from their corner or point forces, on soles yawed with the whole robot."""
+    robot = huron_bent
+    q = robot.nominal_configuration()
+    q[3:7] = pin.Quaternion(pin.utils.rotate("z", 0.7)).coeffs()  # (x, y, z, w)
+    state = ModelState(robot).update(q, np.zeros(robot.nv))
+    wrench = np.array([12.0, -7.0, 180.0, 3.1, -9.4, 0.8])  # CoP 5 cm ahead, 1.7 cm left of the ankle
+    planar = PlanarContact(robot, "left")
+    point = PointContact(robot, robot.corner_frames("right")[0])
+    for contact, value in ((planar, wrench), (point, wrench[:3])):
+        fast, generic = contact.resultant(state, value), Contact.resultant(contact, state, value)
+        np.testing.assert_allclose(fast[0], generic[0], atol=1e-9)
+        np.testing.assert_allclose(fast[1], generic[1], atol=1e-9)
+    origin = state.frame_placement(planar.frame_id)
+    np.testing.assert_allclose(planar.resultant(state, wrench)[1],
+                               origin.translation + origin.rotation @ [9.4 / 180.0, 3.1 / 180.0, 0.0])

@@ -125,3 +125,12 @@ class Contact(ABC):
     @abstractmethod
     def point_forces(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World positions (k x 3) and world forces (k x 3) at the contact's points."""
+
+    def resultant(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The net world force (3) and the world point (3) where its world-vertical part acts (the
+        vertical-force-weighted mean of the points; the first point when they carry none). Contacts
+        with a wrench override it with a direct formula."""
+        points, forces = self.point_forces(state, value)
+        vertical = forces[:, 2].sum()
+        point = points.T @ forces[:, 2] / vertical if abs(vertical) > 1e-9 else points[0].copy()
+        return forces.sum(axis=0), point

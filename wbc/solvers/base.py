@@ -63,14 +63,15 @@ class Solution:
 
     def contact_resultant(self) -> tuple[np.ndarray, np.ndarray]:
         """The contacts' net force (world, 3) and the point where its vertical part acts, the CoP of
-        all the contact points together (world, 3; NaN when their normal forces do not add up to a
-        positive push on the robot)."""
+        all the contacts together (world, 3: each contact's :meth:`~wbc.task.Contact.resultant`
+        point weighted by its world-vertical force; NaN when they do not add up to a positive push on
+        the robot)."""
         force, moment, vertical = np.zeros(3), np.zeros(3), 0.0
-        for name in self.problem.contacts:
-            points, forces = self.point_forces(name)
-            force += forces.sum(axis=0)
-            moment += points.T @ forces[:, 2]
-            vertical += forces[:, 2].sum()
+        for name, contact in self.problem.contacts.items():
+            f, point = contact.resultant(self.problem.state, self.force(name))
+            force += f
+            moment += point * f[2]
+            vertical += f[2]
         return force, (moment / vertical if vertical > 1e-9 else np.full(3, np.nan))
 
     def normal_force(self, contact: str) -> float:
