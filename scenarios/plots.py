@@ -67,7 +67,7 @@ def _stepping_figure(log: dict, out_dir: str, title: str) -> str:
     axes[1].set_ylabel("[m]")
     shown = np.concatenate([log["com"][:, :2].ravel(), log["capture_x"], log["capture_y"]])
     shown = shown[np.isfinite(shown)]
-    axes[1].set_ylim(shown.min() - 0.1, shown.max() + 0.1)  # the CMP swings far off when a sole barely touches
+    axes[1].set_ylim(shown.min() - 0.1, shown.max() + 0.1)  # the CMP swings far off when the ground force leans
     weight = float(np.median(log["foot_fz"].sum(axis=1)))
     axes[2].set_ylim(-0.2 * weight, 2.5 * weight)  # the touchdown impacts, 10x the weight for 1 ms, clipped
     axes[2].set_ylabel("normal force [N]")

@@ -79,9 +79,9 @@ class PointContact(_ContactBase):
         frame = state.frame(self.frame_id)
         return frame.position[None].copy(), (frame.rotation @ value)[None]
 
-    def resultant(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def world_wrench(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         frame = state.frame(self.frame_id)
-        return frame.rotation @ value, frame.position.copy()
+        return frame.position.copy(), frame.rotation @ value, np.zeros(3)
 
 
 class PlanarContact(_ContactBase):
@@ -128,13 +128,10 @@ class PlanarContact(_ContactBase):
         local = corner_distribution(self.sole, value)
         return p + self.corners @ R.T, local @ R.T
 
-    def resultant(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The wrench's force in world axes and its centre of pressure on the sole plane (world; the
-        sole origin when the normal force is not positive)."""
+    def world_wrench(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The sole's wrench in world axes, about the sole frame's origin (no corner forces needed)."""
         frame = state.frame(self.frame_id)
-        f, tau = value[:3], value[3:]
-        cop = np.array([-tau[1] / f[2], tau[0] / f[2], 0.0]) if f[2] > 1e-9 else np.zeros(3)
-        return frame.rotation @ f, frame.position + frame.rotation @ cop
+        return frame.position.copy(), frame.rotation @ value[:3], frame.rotation @ value[3:]
 
 
 class RigidContact(Constraint):

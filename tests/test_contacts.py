@@ -1,5 +1,6 @@
 """Contacts: the sole's wrench cone against its corner pyramids, the wrench formulation against
-the corner formulation, and contacts that come and go (with force ramps)."""
+the corner formulation, contacts that come and go (with force ramps), and what the contact forces
+add up to (their world wrench, CoP and centroidal moment pivot)."""
 
 import numpy as np
 import pinocchio as pin
@@ -12,7 +13,10 @@ from tasks import (ComTask, ForceRegularizationTask, PlanarContact, PointContact
                    WrenchCone)
 from tasks.wrench_cone import corner_distribution, corner_generator
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
+from wbc.balance import centroidal_moment_pivot
+from wbc.cop import cop_from_wrenches
 from wbc.errors import FormulationError
+from wbc.task import Contact
 
 
 def _random_wrench(rng):
@@ -246,3 +250,63 @@ def test_rotated_soles_carry_their_cones_and_corner_forces_with_them(huron_bent,
         local = forces @ R  # each corner force in the sole's axes
         assert np.all(local[:, 2] >= -1e-9)
         assert np.all(np.abs(local[:, :2]) <= facet * local[:, 2:3] + 1e-8)
+
+
+def test_the_qp_contact_resultant_is_the_momentum_rate_less_gravity(huron_bent):
+    """The contacts' net force is ḣ_L − m g (Pinocchio's centroidal momentum rate at the QP's q̈), and
+    their CMP is their CoP shifted by the angular momentum rate, CMP = CoP + (Ḣ_y, −Ḣ_x) / F_z."""
+    robot = huron_bent
+    q = robot.nominal_configuration()
+    v = np.zeros(robot.nv)
+    v[:3] = [0.6, 0.2, 0.0]  # the base is upright: local axes are world axes
+    state = ModelState(robot).update(q, v)
+    stack = Stack(robot, [PlanarContact(robot, side, mu=0.9, margin=0.015) for side in robot.feet])
+    stack.add_constraint(TorqueLimits())
+    stack.add(ComTask(PD(50.0), state.com + [0.05, -0.02, 0.0]), 1)
+    stack.add(PostureTask(PD(50.0), q[7:]), 1, weight=1e-2)
+    solution = WeightedQP().solve(stack.build(state))
+    check_solution(solution)
+    force, cop = solution.contact_resultant()
+    rate = pin.computeCentroidalMomentumTimeVariation(robot.model, robot.model.createData(), q, v, solution.qdd)
+    weight = robot.mass * 9.81
+    np.testing.assert_allclose(force - [0.0, 0.0, weight], rate.linear, atol=1e-6 * weight)
+    assert abs(rate.angular[:2]).max() > 1.0  # the rate is not zero: the shift is something to check
+    cmp = centroidal_moment_pivot(state.com, force)
+    np.testing.assert_allclose(cmp - cop[:2], [rate.angular[1] / force[2], -rate.angular[0] / force[2]], atol=1e-9)
+    moment = np.zeros(3)  # and the CoP is where the contact forces have no horizontal moment
+    for name in solution.problem.contacts:
+        points, forces = solution.point_forces(name)
+        moment += np.cross(points - cop, forces).sum(axis=0)
+    assert np.abs(moment[:2]).max() < 1e-6 * weight
+
+
+def test_the_centroidal_moment_pivot_is_where_the_ground_force_line_meets_the_ground():
+    com = np.array([0.05, -0.02, 0.6])
+    pivot = np.array([0.15, 0.03, 0.01])
+    force = 300.0 * (com - pivot) / np.linalg.norm(com - pivot)
+    np.testing.assert_allclose(centroidal_moment_pivot(com, force, ground_height=pivot[2]), pivot[:2])
+    np.testing.assert_allclose(centroidal_moment_pivot(com, [0.0, 0.0, 360.0]), com[:2])
+    assert np.isnan(centroidal_moment_pivot(com, [10.0, 0.0, 0.0])).all()  # in flight there is none
+
+
+def test_each_contacts_world_wrench_is_the_one_of_its_point_forces(huron_bent):
+    """PlanarContact's and PointContact's direct world wrenches equal the generic one built from
+    their corner or point forces (compared as moments about one point), on a sole yawed, rolled and
+    pitched with the whole robot; and their CoP on the ground is the one of the corner forces."""
+    robot = huron_bent
+    q = robot.nominal_configuration()
+    q[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0.12, -0.08, 0.7)).coeffs()  # (x, y, z, w)
+    state = ModelState(robot).update(q, np.zeros(robot.nv))
+    wrench = np.array([12.0, -7.0, 180.0, 3.1, -9.4, 0.8])
+    planar = PlanarContact(robot, "left")
+    point = PointContact(robot, robot.corner_frames("right")[0])
+    somewhere = np.array([0.3, -0.2, 0.1])
+    for contact, value in ((planar, wrench), (point, wrench[:3])):
+        fast, generic = contact.world_wrench(state, value), Contact.world_wrench(contact, state, value)
+        np.testing.assert_allclose(fast[1], generic[1], atol=1e-9)
+        about = [w[2] + np.cross(w[0] - somewhere, w[1]) for w in (fast, generic)]
+        np.testing.assert_allclose(about[0], about[1], atol=1e-9)
+    origin, force, torque = planar.world_wrench(state, wrench)
+    points, forces = planar.point_forces(state, wrench)
+    np.testing.assert_allclose(cop_from_wrenches([origin], [force], [torque]),
+                               cop_from_wrenches(points, forces, np.zeros_like(points)), atol=1e-9)

@@ -10,11 +10,9 @@ import robots
 from scenarios.controllers.step_planner import PlannerGains, StepPlanner
 from scenarios.controllers.stepping import SteppingGains, SteppingStack
 from scenarios.controllers.swing_ik import SwingLegIK
-from tasks import PlanarContact, PointContact
-from wbc.task import Contact
 from wbc.testing import check_solution
 from wbc import ModelState
-from wbc.balance import capture_point, centroidal_moment_pivot, nearest_in_polygon, polygon_margin
+from wbc.balance import capture_point, nearest_in_polygon
 from wbc.errors import ParameterError
 
 
@@ -204,56 +202,3 @@ def test_swing_modes_are_checked():
     with pytest.raises(ParameterError, match="swing"):
         SteppingGains(swing="teleport")
 
-
-def test_the_qp_contact_resultant_is_the_momentum_rate_less_gravity(huron_bent):
-    """The contacts' net force is m c̈ − m g (Pinocchio's centroidal momentum rate at the QP's q̈), and
-    its CoP is the point about which the contact forces have no horizontal moment, inside the soles."""
-    robot = huron_bent
-    s = SteppingStack(robot, SteppingGains(), 0.9)
-    q, v = _qv(robot, [0.6, 0.2, 0.0])
-    state = s.state.update(q, v)
-    planner = StepPlanner(robot, PlannerGains(), 0.3)
-    s.posture.set_reference(q[7:])
-    s.follow_capture_point(planner.polygon(state, ["left", "right"], 0.015), None, 0.0, state.com[2])
-    solution = s.solve(0.0)
-    check_solution(solution)
-    force, cop = solution.contact_resultant()
-    data = robot.model.createData()
-    rate = pin.computeCentroidalMomentumTimeVariation(robot.model, data, q, v, solution.qdd).linear
-    weight = robot.mass * 9.81
-    np.testing.assert_allclose(force - [0.0, 0.0, weight], rate, atol=1e-6 * weight)
-    moment = np.zeros(3)
-    for name in solution.problem.contacts:
-        points, forces = solution.point_forces(name)
-        moment += np.cross(points - cop, forces).sum(axis=0)
-    assert np.abs(moment[:2]).max() < 1e-6 * weight
-    assert polygon_margin(cop[:2], planner.polygon(state, ["left", "right"])) > 0
-    assert cop[0] > state.com[0] + 0.05  # the CoM moving forward, the soles push from their toes
-
-
-def test_the_centroidal_moment_pivot_is_where_the_ground_force_line_meets_the_ground():
-    com = np.array([0.05, -0.02, 0.6])
-    pivot = np.array([0.15, 0.03, 0.01])
-    force = 300.0 * (com - pivot) / np.linalg.norm(com - pivot)
-    np.testing.assert_allclose(centroidal_moment_pivot(com, force, ground_height=pivot[2]), pivot[:2])
-    np.testing.assert_allclose(centroidal_moment_pivot(com, [0.0, 0.0, 360.0]), com[:2])
-    assert np.isnan(centroidal_moment_pivot(com, [10.0, 0.0, 0.0])).all()  # in flight there is none
-
-
-def test_each_contacts_resultant_is_the_one_of_its_point_forces(huron_bent):
-    """PlanarContact's and PointContact's direct resultants (force, CoP) equal the generic one built
-    from their corner or point forces, on soles yawed with the whole robot."""
-    robot = huron_bent
-    q = robot.nominal_configuration()
-    q[3:7] = pin.Quaternion(pin.utils.rotate("z", 0.7)).coeffs()  # (x, y, z, w)
-    state = ModelState(robot).update(q, np.zeros(robot.nv))
-    wrench = np.array([12.0, -7.0, 180.0, 3.1, -9.4, 0.8])  # CoP 5 cm ahead, 1.7 cm left of the ankle
-    planar = PlanarContact(robot, "left")
-    point = PointContact(robot, robot.corner_frames("right")[0])
-    for contact, value in ((planar, wrench), (point, wrench[:3])):
-        fast, generic = contact.resultant(state, value), Contact.resultant(contact, state, value)
-        np.testing.assert_allclose(fast[0], generic[0], atol=1e-9)
-        np.testing.assert_allclose(fast[1], generic[1], atol=1e-9)
-    origin = state.frame_placement(planar.frame_id)
-    np.testing.assert_allclose(planar.resultant(state, wrench)[1],
-                               origin.translation + origin.rotation @ [9.4 / 180.0, 3.1 / 180.0, 0.0])

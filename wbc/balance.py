@@ -75,10 +75,13 @@ def capture_point(com: np.ndarray, com_velocity: np.ndarray, gravity: float = GR
 
 def centroidal_moment_pivot(com: np.ndarray, force: np.ndarray, ground_height: float = 0.0) -> np.ndarray:
     """The centroidal moment pivot (x, y): where the line through the CoM along the ground reaction
-    ``force`` meets the ground (z = ``ground_height``), c − (c_z − z_g) F_xy / F_z. The CoM moves
-    as c̈_xy = ω² (c − CMP) whatever the angular momentum does, so the capture point diverges from
-    the CMP (ξ̇ = ω (ξ − CMP)), which equals the CoP only while Ḣ = 0 (Popovic, Goswami and Herr,
-    2005; not in the thesis, whose Ch. 7 assumes Ḣ = 0). NaN when F_z is not positive (no support)."""
+    ``force`` meets the ground (z = ``ground_height``), c − (c_z − z_g) F_xy / F_z (Popovic, Goswami
+    and Herr, 2005; not in the thesis, whose Ch. 7 takes Ḣ = 0). From the identities of this
+    module's docstring it is the CoP shifted by the angular momentum rate,
+    CMP = CoP + (Ḣ_y, −Ḣ_x) / F_z, the CoP itself only while Ḣ_x = Ḣ_y = 0. With the CoM height
+    held (F_z = m g) the CoM moves as c̈_xy = ω² (c − CMP), ω = √(g / (c_z − z_g)), so the capture
+    point of :func:`capture_point` diverges from the CMP, ξ̇ = ω (ξ − CMP), whatever the angular
+    momentum does. NaN when F_z is not positive (no support)."""
     c, f = np.asarray(com, float), np.asarray(force, float)
     if not f[2] > 1e-9:
         return np.full(2, np.nan)

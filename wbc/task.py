@@ -126,11 +126,10 @@ class Contact(ABC):
     def point_forces(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World positions (k x 3) and world forces (k x 3) at the contact's points."""
 
-    def resultant(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The net world force (3) and the world point (3) where its world-vertical part acts (the
-        vertical-force-weighted mean of the points; the first point when they carry none). Contacts
-        with a wrench override it with a direct formula."""
+    def world_wrench(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The contact's wrench in world axes: a point (3), the net force (3) and the moment about
+        that point (3). Here from :meth:`point_forces`, about the first point; contacts with a
+        wrench block override it with their own frame's origin."""
         points, forces = self.point_forces(state, value)
-        vertical = forces[:, 2].sum()
-        point = points.T @ forces[:, 2] / vertical if abs(vertical) > 1e-9 else points[0].copy()
-        return forces.sum(axis=0), point
+        origin = points[0].copy()
+        return origin, forces.sum(axis=0), np.cross(points - origin, forces).sum(axis=0)

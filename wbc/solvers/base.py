@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..cop import cop_from_wrenches
 from ..errors import InfeasibleError, ParameterError, SolverError
 from ..expression import VariableLayout
 from ..problem import Problem
@@ -54,25 +55,28 @@ class Solution:
 
     def force(self, contact: str) -> np.ndarray:
         """A contact's force block: a flat sole's wrench [f, τ] in its sole frame
-        (about the sole origin), a point contact's force in world axes."""
+        (about the sole origin), a point contact's force in its frame's axes."""
         return self.x[self.layout.slice(f"f:{contact}")]
 
     def point_forces(self, contact: str) -> tuple[np.ndarray, np.ndarray]:
-        """World positions (k x 3) and forces (k x 3) at a contact's points (a sole's corners)."""
+        """World positions (k x 3) and world forces (k x 3) at a contact's points (a sole's corners)."""
         return self.problem.contacts[contact].point_forces(self.problem.state, self.force(contact))
 
-    def contact_resultant(self) -> tuple[np.ndarray, np.ndarray]:
-        """The contacts' net force (world, 3) and the point where its vertical part acts, the CoP of
-        all the contacts together (world, 3: each contact's :meth:`~wbc.task.Contact.resultant`
-        point weighted by its world-vertical force; NaN when they do not add up to a positive push on
-        the robot)."""
-        force, moment, vertical = np.zeros(3), np.zeros(3), 0.0
+    def contact_resultant(self, ground_height: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The contacts' net force (world, 3) and their centre of pressure on the ground plane
+        z = ``ground_height`` (world, 3; :func:`wbc.cop.cop_from_wrenches`, the formula of the
+        measured CoP, exact for tilted soles and soles at different heights; NaN when the normal
+        forces do not add up to a positive push on the robot)."""
+        points, forces, torques = [], [], []
         for name, contact in self.problem.contacts.items():
-            f, point = contact.resultant(self.problem.state, self.force(name))
-            force += f
-            moment += point * f[2]
-            vertical += f[2]
-        return force, (moment / vertical if vertical > 1e-9 else np.full(3, np.nan))
+            point, force, torque = contact.world_wrench(self.problem.state, self.force(name))
+            points.append(point)
+            forces.append(force)
+            torques.append(torque)
+        total = np.sum(forces, axis=0) if forces else np.zeros(3)
+        if not total[2] > 1e-9:
+            return total, np.full(3, np.nan)
+        return total, cop_from_wrenches(points, forces, torques, ground_height, min_normal=0.0)
 
     def normal_force(self, contact: str) -> float:
         """The normal force of a contact [N]."""
