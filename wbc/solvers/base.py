@@ -68,12 +68,13 @@ class Solution:
         measured CoP, exact for tilted soles and soles at different heights; NaN when the normal
         forces do not add up to a positive push on the robot)."""
         points, forces, torques = [], [], []
+        total = np.zeros(3)
         for name, contact in self.problem.contacts.items():
             point, force, torque = contact.world_wrench(self.problem.state, self.force(name))
             points.append(point)
             forces.append(force)
             torques.append(torque)
-        total = np.sum(forces, axis=0) if forces else np.zeros(3)
+            total += force
         if not total[2] > 1e-9:
             return total, np.full(3, np.nan)
         return total, cop_from_wrenches(points, forces, torques, ground_height, min_normal=0.0)
