@@ -516,17 +516,19 @@ class SteppingRecovery(Controller):
                     "capture_x": capture[0], "capture_y": capture[1],
                     "capture_margin": values.get("capture_margin", np.nan)})
         reference = np.full(3, np.nan)
-        target = self.stepping.cop_target if isinstance(current, (Swing, Landing)) else np.full(2, np.nan)
+        stepping = isinstance(current, (Swing, Landing))
+        target = self.stepping.cop_target if stepping else np.full(2, np.nan)
         out.update({"cop_target_x": target[0], "cop_target_y": target[1]})
-        # what the QP's contact forces do: their CoP, and the CMP the capture point diverges from (NaN
-        # without support, or when the QP failed and its last forces are held)
-        force, cop = (solution.contact_resultant() if solution is not None and solution.ok
+        # what the QP's contact forces do while it steps: their CoP, and the CMP the capture point
+        # diverges from (NaN standing, without support, or when the QP failed and its last forces are
+        # held; 31 us a step)
+        force, cop = (solution.contact_resultant() if stepping and solution is not None and solution.ok
                       else (np.zeros(3), np.full(3, np.nan)))
         cmp = centroidal_moment_pivot(state.com, force)
         out.update({"qp_cop_x": cop[0], "qp_cop_y": cop[1], "qp_cmp_x": cmp[0], "qp_cmp_y": cmp[1]})
         markers = {"capture": np.array([[capture[0], capture[1], 0.0]])}
         com_reference = None
-        if isinstance(current, (Swing, Landing)):
+        if stepping:
             plan = current.plan
             markers["foothold"] = plan.foothold[None]
             markers["cop_target"] = np.array([[target[0], target[1], 0.0]])
