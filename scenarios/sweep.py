@@ -35,6 +35,7 @@ CONTROLLERS = {
     "approach2-nullspace": {"approach": 2, "solver": "nullspace"},
     "abdallah-goswami": {"approach": 1, "gains": StandingGains.abdallah_goswami()},
     "capture": {"approach": 2, "gains": StandingGains.capture()},
+    "momentum-capture": {"approach": 2, "gains": StandingGains.momentum_capture()},
     "quiet": {"approach": 2, "gains": StandingGains.quiet()},
     "lqr": {"controller": "lqr"},
     "stephens": {"controller": "stephens"},

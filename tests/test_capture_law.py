@@ -60,3 +60,58 @@ def test_a_130N_push_forward_the_sliding_mode_rocks_through_the_capture_law_keep
     assert not thesis["fell"] and thesis["cop_at_edge_s"] > 0.05  # on its toes
     assert not capture["fell"] and capture["cop_at_edge_s"] == 0.0 and capture["cop_peak_m"] < 0.165
     assert capture["chattering_index"] < 0.05
+
+
+@pytest.mark.parametrize("speed, pitch_rate", [(0.1, 0.5), (0.5, 0.5)], ids=["inside", "clipped"])
+def test_counting_the_angular_momentum_the_qps_cop_is_the_capture_laws(speed, pitch_rate):
+    """``momentum_capture()``: the capture point counts H_y, and L̇_x,des folds Ḣ_y,des in, so that
+    the QP's own CoP is the one the law asks for (against the formula rebuilt here), at the sole's
+    toe less the margin when clipped, while Ḣ_y is what the law asks for."""
+    robot = robots.load("huron")
+    gains = StandingGains.momentum_capture()
+    controller = StandingPushRecovery(robot, gains=gains)
+    q = robot.nominal_configuration()
+    v = np.zeros(robot.nv)
+    v[4] = pitch_rate  # the base pitching forward (about its origin, above the CoM: the CoM moves back)
+    v[0] = speed - controller.state.update(q, v).com_velocity[0]  # and the CoM moving forward at `speed`
+    state = controller.state.update(q, v)
+    controller.set_com_reference(state.com.copy())
+    c, dc, mass = state.com.copy(), state.com_velocity.copy(), state.mass
+    h_y = float(state.momentum[4])
+    corners = np.array([state.frame_placement(robot.frame_id(f)).translation for side in robot.feet
+                        for f in robot.corner_frames(side)])
+    z = c[2] - corners[:, 2].mean()
+    omega = math.sqrt(GRAVITY / z)
+    xi = c[0] + (dc[0] + h_y / (mass * z)) / omega
+    assert h_y > 0.1 and xi > c[0] + dc[0] / omega  # pitching forward moves the capture point forward
+    rate = gains.capture_gain * (xi - c[0])
+    wanted = xi + min(max(rate, -gains.capture_speed), gains.capture_speed) / omega
+    expected = min(wanted, corners[:, 0].max() - 0.01)
+    assert (wanted > expected) == (speed > 0.3)  # the fast case is the clipped one
+    tau, info = controller.compute(q, v, np.array([c[0], c[1], 0.0]), mass * GRAVITY)
+    R = state.data.oMi[1].rotation
+    trunk = -gains.trunk_kp * math.atan2(R[0, 2], R[2, 2]) - gains.trunk_kd * float(R[1] @ v[3:6])
+    assert info.values["h_y_desired"] == pytest.approx(-gains.momentum_decay * h_y + trunk)
+    qdd = info.solution.qdd
+    assert state.Ag[4] @ qdd + state.Ag_drift[4] == pytest.approx(info.values["h_y_desired"], abs=0.05)
+    force, cop = info.solution.contact_resultant(ground_height=corners[:, 2].mean())
+    assert force[2] == pytest.approx(mass * GRAVITY, rel=0.05)
+    # the law assumed the measured F_z (m g here); the QP's own scales the CoP's distance from the CoM
+    assert cop[0] == pytest.approx(c[0] - mass * GRAVITY / force[2] * (c[0] - expected), abs=1e-3)
+
+
+def test_counting_the_angular_momentum_needs_the_capture_law():
+    with pytest.raises(ParameterError, match="capture_momentum"):
+        StandingGains(capture_momentum=True)
+    with pytest.raises(ParameterError, match="momentum_decay"):
+        StandingGains(linear="capture", capture_momentum=True, momentum_decay=-1.0)
+
+
+def test_a_170N_push_forward_the_capture_law_rocks_counting_the_angular_momentum_keeps_the_feet_flat():
+    """Without the angular momentum (Eq. 42's Ḣ_y kept) the trunk's feedback takes the QP's CoP past
+    the capture law's to the toe and the feet rock from 150 N; counted, 170 N is absorbed flat."""
+    push = (Push((170.0, 0.0, 0.0), 1.0, 0.1, height=0.1),)
+    capture = run(Scenario("capture", pushes=push, duration=3.0, gains=StandingGains.capture())).metrics
+    counted = run(Scenario("counted", pushes=push, duration=3.0, gains=StandingGains.momentum_capture())).metrics
+    assert capture["fell"] or capture["cop_at_edge_s"] > 0.01
+    assert not counted["fell"] and counted["cop_at_edge_s"] == 0.0 and counted["cop_peak_m"] < 0.168

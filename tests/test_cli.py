@@ -34,6 +34,14 @@ def test_the_capture_law_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert metrics["steady_state_com_error_m"] < 1e-3
 
 
+def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys):
+    assert main(["run", "quiet-standing", "--momentum-capture", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "L_x by the capture-point law with the angular momentum: recovered" in out
+    metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
+    assert metrics["steady_state_com_error_m"] < 1e-3
+
+
 def test_the_quiet_feet_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--quiet-feet", "--out", str(tmp_path)]) == 0
     assert "approach 2, solver hqp, quiet feet: recovered" in capsys.readouterr().out

@@ -49,6 +49,7 @@ from robots import Robot
 from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, JointPositionLimits, LinearMomentumTask,
                    PlanarContact, PostureTask, TorqueLimits, WeldedFootLimits)
 from wbc import ModelState, Stack
+from wbc.balance import capture_point
 from wbc.errors import ParameterError
 from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower, SlidingMode, VariablePower
 from wbc.filters import LowPass
@@ -76,7 +77,9 @@ class StandingGains:
     ``"damping"`` with k2 for Abdallah–Goswami's reflex; ours: ``"capture"``, the capture-point law
     of :meth:`StandingPushRecovery._capture` on x with capture_gain, the CoP it asks for kept
     sagittal_margin [m] inside the soles, the capture point's return capped at capture_speed
-    [m/s]; :meth:`capture` gives the tested values); reaching, its reaching law (``"variable_power"``,
+    [m/s]; with capture_momentum, the angular momentum counted in the capture point and Ḣ_y,des
+    its decay at momentum_decay [1/s] plus the trunk feedback, see
+    :meth:`StandingPushRecovery._capture`; :meth:`capture` gives the tested values); reaching, its reaching law (``"variable_power"``,
     Eq. 21–22, the proposed one; ``"constant_power"`` and ``"constant_rate"``,
     Sec. 5.3's comparisons, with k, rho (ρ), phi (φ)); lam (λ), k1, k3,
     sigma (σ), eta (η) of the variable power law;
@@ -146,6 +149,8 @@ class StandingGains:
     lateral_margin: float = 0.02
     sagittal_margin: float = 0.015
     capture_speed: float = math.inf
+    capture_momentum: bool = False
+    momentum_decay: float = 5.0
 
     def __post_init__(self) -> None:
         if self.reaching not in REACHING_LAWS:
@@ -160,6 +165,10 @@ class StandingGains:
             raise ParameterError(f"lateral must be one of {LATERAL_LAWS}, got {self.lateral!r}")
         if not (math.isfinite(self.weight_estimate_hz) and self.weight_estimate_hz >= 0):
             raise ParameterError(f"weight_estimate_hz must be a cut-off >= 0 [Hz] (0: off), got {self.weight_estimate_hz!r}")
+        if not (math.isfinite(self.momentum_decay) and self.momentum_decay >= 0):
+            raise ParameterError(f"momentum_decay must be a rate >= 0 [1/s], got {self.momentum_decay!r}")
+        if self.capture_momentum and self.linear != "capture":
+            raise ParameterError(f"capture_momentum needs linear='capture', got linear={self.linear!r}")
         if not (self.capture_gain >= 0 and self.capture_speed > 0):
             raise ParameterError(f"need capture_gain >= 0 [1/s] and capture_speed > 0 [m/s], got "
                                  f"{self.capture_gain!r}, {self.capture_speed!r}")
@@ -212,6 +221,18 @@ class StandingGains:
         return to the reference capped at 0.05 m/s (uncapped, the return after a large push asked
         for the CoP on the heel, 5 cm behind the ankle, and the feet rocked back)."""
         return cls(linear="capture", capture_gain=1.0, capture_speed=0.05)
+
+    @classmethod
+    def momentum_capture(cls) -> "StandingGains":
+        """:meth:`capture` with the angular momentum counted (``capture_momentum``,
+        :meth:`StandingPushRecovery._capture_momentum`): Ḣ_y,des = −5 H_y plus the trunk PD in place
+        of Eq. 42, the CoP kept 1 cm inside the soles, k = 5 /s and the return capped at 0.2 m/s.
+        Measured on HURON, pushed forward (3 s runs, 10 N steps): with k = 1 /s and 0.05 m/s, as
+        :meth:`capture`, the feet stay flat to 170 N and the return from 80 N takes over 5 s; with
+        these, to 180 N, and 1.95 s; uncapped, to 180 N as well, but the CoP reaches 0.159 m at 80 N
+        (0.126 m capped). A margin of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge."""
+        return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
+                   momentum_decay=5.0, sagittal_margin=0.01)
 
     @classmethod
     def quiet(cls) -> "StandingGains":
@@ -357,18 +378,63 @@ class StandingPushRecovery(Controller):
         acceleration from the CoM error alone; this law asks for the CoP that stops the pendulum,
         and uses the sole to its toe (``sagittal_margin`` short of it) as soon as the capture point
         is there."""
-        g, s = self.gains, self.state
+        s = self.state
         c, dc = s.com, s.com_velocity
         omega = math.sqrt(GRAVITY / c[2])
-        xi = c[axis] + dc[axis] / omega
-        rate = g.capture_gain * (xi - self._com_reference[axis])
-        cop = xi + min(max(rate, -g.capture_speed), g.capture_speed) / omega
-        extent = [s.frame_placement(fid).translation[axis] for fid in self._corners]
-        cop = min(max(cop, min(extent) + margin), max(extent) - margin)
+        cop = self._capture_cop(axis, c[axis] + dc[axis] / omega, omega, margin)
         acceleration = np.zeros(3)
         acceleration[axis] = omega**2 * (c[axis] - cop)
         task.set_reference(c, dc, acceleration)
         return cop
+
+    def _capture_cop(self, axis: int, xi: float, omega: float, margin: float) -> float:
+        """The CoP p = ξ + (k/ω)(ξ − c_ref) of the capture-point laws, the return's rate k (ξ − c_ref)
+        capped at ``capture_speed``, clipped to the soles' extent along ``axis`` less ``margin``."""
+        g = self.gains
+        rate = g.capture_gain * (xi - self._com_reference[axis])
+        cop = xi + min(max(rate, -g.capture_speed), g.capture_speed) / omega
+        extent = [self.state.frame_placement(fid).translation[axis] for fid in self._corners]
+        return min(max(cop, min(extent) + margin), max(extent) - margin)
+
+    def _capture_momentum(self, fz: float) -> float:
+        """The capture-point law on x with the whole body's angular momentum counted
+        (``capture_momentum``): sets L̇_x,des and returns Ḣ_y,des [N m].
+
+        A push above the CoM gives the robot angular momentum H_y as well as linear momentum (at
+        0.1 m above HURON's hip, 0.43 m above its CoM: 43 N m s per 100 N s), and HURON has no
+        upper body to keep it in: it must leave through the CoP like the linear momentum. About a
+        ground point p below the CoM at height z, the momentum L_p = m z ċ_x + H_y changes only by
+        gravity's moment, L̇_p = F_z (c_x − p), so the capture point of L_p,
+        ξ = c_x + (ċ_x + H_y / (m z)) / ω (:func:`wbc.balance.capture_point` with the angular
+        momentum), obeys ξ̇ = ω (ξ − p) − H_y / (m z): the linear inverted
+        pendulum's, with the CoP p, plus what angular momentum the body holds. p follows from ξ as in
+        :meth:`_capture`. Ḣ_y,des = −k H_y (``momentum_decay``) plus the trunk feedback, and the CoM
+        is given c̈_x = [F_z (c_x − p) − Ḣ_y,des] / (m z), so that the two level-1 tasks together put
+        the QP's CoP on p (Ḣ_y = −z F_x − (p − c_x) F_z, module docstring) whatever the angular
+        momentum asks for: the CoP is spent on the pendulum first and stays ``sagittal_margin``
+        inside the sole; the trunk's rate trades against the CoM's acceleration instead.
+
+        A departure from the thesis: Eq. 42 sets Ḣ_y from the measured CoP and Eq. 38 c̈_x from the
+        CoM error alone, each without the other's CoP; with the capture law of :meth:`_capture` and
+        Eq. 42 kept, the trunk feedback after a 160 N push took the QP's CoP to the toe, 4 cm past
+        what the capture law asked for, and the feet rocked. F_z is the measured normal force
+        (low-passed), m g if the feet carry nothing."""
+        g, s = self.gains, self.state
+        c, dc = s.com, s.com_velocity
+        height = c[2] - float(np.mean([s.frame_placement(fid).translation[2] for fid in self._corners]))
+        omega = math.sqrt(GRAVITY / height)
+        xi = capture_point([c[0], c[1], height], dc, angular_momentum=s.momentum[3:], mass=s.mass)[0]
+        cop = self._capture_cop(0, xi, omega, g.sagittal_margin)
+        if g.trunk == "posture_momentum":
+            rate = -g.momentum_decay * float(s.momentum[4]) + self.posture_momentum()
+        else:
+            pitch, omega_y = self.trunk_pitch()
+            rate = -g.momentum_decay * float(s.momentum[4]) - g.trunk_kp * pitch - g.trunk_kd * omega_y
+        weight = fz if fz > 0 else s.mass * GRAVITY
+        acceleration = np.zeros(3)
+        acceleration[0] = (weight * (c[0] - cop) - rate) / (s.mass * height)
+        self.linear.set_reference(c, dc, acceleration)
+        return rate
 
     def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
         """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus trunk feedback.
@@ -392,14 +458,20 @@ class StandingPushRecovery(Controller):
             value = max(value, 0.0) if g.one_sided else value
         if g.trunk == "posture_momentum":
             return value + self.posture_momentum()
+        pitch, omega_y = self.trunk_pitch()
+        return value - g.trunk_kp * pitch - g.trunk_kd * omega_y
+
+    def trunk_pitch(self) -> tuple[float, float]:
+        """The trunk's pitch θ [rad] and pitch rate ω_y [rad/s] (world y): the free flyer's, or the
+        planar model's hip link's."""
+        s = self.state
         if self.robot.floating_base:  # the free flyer's placement and twist, without a frame query
             R = s.data.oMi[1].rotation
             omega_y = float(R[1] @ s.v[3:6])
         else:
             base = s.frame(self.base_frame)
             R, omega_y = base.rotation, float(base.velocity[4])
-        pitch = math.atan2(R[0, 2], R[2, 2])
-        return value - g.trunk_kp * pitch - g.trunk_kd * omega_y
+        return math.atan2(R[0, 2], R[2, 2]), omega_y
 
     def posture_momentum(self) -> float:
         """Ḣ_y that the posture law's joint accelerations φ_N would produce, A_H,y q̈ + Ȧ_H,y q̇.
@@ -455,11 +527,15 @@ class StandingPushRecovery(Controller):
         self.compensate(fz, sensors_ok)
         if self.gains.lateral == "capture" and self.robot.floating_base:
             self.lateral_cop = self._capture(1, self.lateral, self.gains.lateral_margin)
-        if self.gains.linear == "capture":
-            self._capture(0, self.linear, self.gains.sagittal_margin)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
-        com_acc = float(self.linear.com_acceleration(s)[0])
-        h_y = self.angular_target(cop_x, fz_filtered, com_acc)
+        if self.gains.capture_momentum:
+            h_y = self._capture_momentum(fz_filtered)
+            com_acc = float(self.linear.com_acceleration(s)[0])
+        else:
+            if self.gains.linear == "capture":
+                self._capture(0, self.linear, self.gains.sagittal_margin)
+            com_acc = float(self.linear.com_acceleration(s)[0])
+            h_y = self.angular_target(cop_x, fz_filtered, com_acc)
         self.angular.set_target({"Hy": h_y})
         solution = self.qp.solve(self.stack.build(s))
         for task in self.force_tasks:
