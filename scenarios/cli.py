@@ -183,7 +183,8 @@ def _run(args) -> int:
 
     presets = [(args.capture_law, StandingGains.capture(), ("linear", "capture_gain", "capture_speed")),
                (args.momentum_capture, StandingGains.momentum_capture(),
-                ("linear", "capture_gain", "capture_speed", "capture_momentum", "momentum_decay", "sagittal_margin")),
+                ("linear", "capture_gain", "capture_speed", "capture_momentum", "momentum_decay", "sagittal_margin",
+                 "lateral", "lateral_margin")),
                (args.quiet_feet, StandingGains.quiet(), ("force_weight", "force_rate_weight", "min_corner_load"))]
     for wanted, preset, fields in presets:  # each flag takes its preset's own fields, so that they combine
         if wanted:
@@ -352,8 +353,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "from 100 N)")
     run.add_argument("--momentum-capture", action="store_true",
                      help="the capture-point law with the angular momentum counted and the CoP kept for the "
-                          "pendulum (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
-                          "where --capture-law rocks from 150 N)")
+                          "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
+                          "where --capture-law rocks from 150 N; chattering under 0.02 in every direction)")
     run.add_argument("--quiet-feet", action="store_true",
                      help="the standing controller's soles kept loaded at every corner and their forces kept from "
                           "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "

@@ -7,7 +7,7 @@ maximum* is the largest F such that every push on a grid in [low, F] survives: a
 coarse grid from ``low`` to ``high`` maps survival over the magnitude (islands above the first
 fall included), and a fine grid (``fine`` ≤ 2 N) between the last coarse survivor below the
 first fall and that fall locates the edge. Each trial says how the robot survived: feet flat,
-feet rocked (the contact CoP on a sole edge), or a step taken.
+feet rocked (the contact CoP on a sole edge, or a sole tilted on the ground), or a step taken.
 """
 
 from __future__ import annotations
@@ -115,14 +115,20 @@ def push_outcome(scenario: Scenario, settle: float = 2.0) -> Callable[[float], s
     return outcome
 
 
+#: [m] the corners' height difference above which a sole counts as rocked (``sole_tilt_m``): 1 mm,
+#: 0.26° on HURON's 0.22 m sole (its flat soles read 0; Talos's 0.15 mm at rest, 0.4–0.9 mm at 40 N).
+ROCKING_TILT = 1e-3
+
+
 def outcome_of(metrics: dict) -> str:
-    """How a run survived its push: FELL, STEPPED (a step taken), ROCKED (the contact CoP on a sole
-    edge) or FLAT."""
+    """How a run survived its push: FELL, STEPPED (a step taken), ROCKED (the contact CoP on a sole's
+    front or back edge, or a sole tilted on the ground by more than ``ROCKING_TILT``) or FLAT."""
     if metrics["fell"]:
         return FELL
     if metrics.get("steps_taken"):
         return STEPPED
-    return ROCKED if metrics["cop_at_edge_s"] > 0 else FLAT
+    rocked = metrics["cop_at_edge_s"] > 0 or (metrics.get("sole_tilt_m") or 0.0) > ROCKING_TILT
+    return ROCKED if rocked else FLAT
 
 
 __all__ = ["FELL", "FLAT", "ROCKED", "STEPPED", "RobustMaximum", "Trial", "outcome_of", "push_outcome",

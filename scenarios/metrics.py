@@ -25,6 +25,12 @@ along y, with the suffix ``_y``):
   when they switch sign from step to step.
 * ``cop_at_edge_s``: time the CoP from pybullet's contact points spends within
   2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
+* ``sole_tilt_m``: the largest height difference between the corners of a sole the simulator
+  has on the ground: a sole rolling onto an edge or a toe (HURON's box soles read 0 when flat;
+  Talos's mesh soles 0.15 mm at rest). It sees what ``cop_at_edge_s`` does not: Talos's mesh is
+  rounded short of its sole rectangle, and its heels lifted 35 mm at 80 N with the contact CoP
+  4 mm short of the edge; so does a far foot rolling on its side edge. None without the
+  soles' corners in the log (the planar model).
 * ``qp_fallbacks`` / ``qp_partial_steps``: control steps that held the previous
   solution (the QP failed) / that kept only the levels above a failed one.
 * ``sensor_substituted_steps``: control steps on which a failed F/T sensor's foot was given its
@@ -133,6 +139,17 @@ def _per_axis(log: dict, t: np.ndarray, first: float, onset: float, tail: np.nda
     return out
 
 
+def sole_tilt(log: dict) -> float | None:
+    """``sole_tilt_m`` of the module docstring (``log["sole_corners"]``: samples x feet x 4 x 3)."""
+    corners = log.get("sole_corners")
+    if corners is None or not corners.size:
+        return None
+    heights = corners[..., 2]
+    spread = heights.max(axis=2) - heights.min(axis=2)
+    on_ground = log["foot_on_ground"] > 0.5
+    return float(spread[on_ground].max()) if on_ground.any() else 0.0
+
+
 def _loaded(log: dict) -> np.ndarray:
     """The samples whose CoP means something: the feet carry at least ``LOADED`` of the run's
     median normal force (a CoP from 36 N on a 48 kg robot, a foot bouncing, read 0.25 m ahead
@@ -172,6 +189,7 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "peak_torque_nm": {name: float(np.max(np.abs(log["tau"][:, i]))) for i, name in enumerate(joint_names)},
         "chattering_index": chattering_index(log["tau"]),
         "cop_at_edge_s": _edge_time(log),
+        "sole_tilt_m": sole_tilt(log),
         "cop_estimate_error_m": float(np.max(np.abs(cop_x[finite] - log["cop_contacts"][finite, 0]))) if finite.any() else None,
         "max_constraint_violation": float(np.max(log["violation"])) if log["violation"].size else 0.0,
         "qp_fallbacks": int(np.sum(log["qp_ok"] == 0.0)),

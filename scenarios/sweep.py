@@ -105,7 +105,8 @@ def run_trial(trial: Trial, timeout_s: float | None = None) -> dict:
     m = run(trial.scenario(), on_step=guard).metrics
     return {**asdict(trial), "status": "ok", "error": "", "fell": bool(m["fell"]), "outcome": outcome_of(m),
             "cop_peak_m": m["cop_peak_m"], "cop_peak_y_m": m["cop_peak_y_m"], "recovery_time_s": m["recovery_time_s"],
-            "chattering_index": m["chattering_index"], "steps_taken": int(m.get("steps_taken") or 0), "attempts": 1,
+            "chattering_index": m["chattering_index"], "sole_tilt_m": m["sole_tilt_m"],
+            "steps_taken": int(m.get("steps_taken") or 0), "attempts": 1,
             "wall_s": time.perf_counter() - started}
 
 
@@ -121,7 +122,8 @@ def attempt(trial: Trial, runner: Callable = run_trial, timeout_s: float | None 
         except Exception as exc:  # a crash or a timeout: retried once, then recorded
             error = f"{type(exc).__name__}: {exc}"
     return {**asdict(trial), "status": "failed", "error": error, "fell": None, "outcome": "", "cop_peak_m": None,
-            "cop_peak_y_m": None, "recovery_time_s": None, "chattering_index": None, "steps_taken": 0, "attempts": 2,
+            "cop_peak_y_m": None, "recovery_time_s": None, "chattering_index": None, "sole_tilt_m": None,
+            "steps_taken": 0, "attempts": 2,
             "wall_s": 0.0}
 
 

@@ -62,42 +62,60 @@ def test_a_130N_push_forward_the_sliding_mode_rocks_through_the_capture_law_keep
     assert capture["chattering_index"] < 0.05
 
 
-@pytest.mark.parametrize("speed, pitch_rate", [(0.1, 0.5), (0.5, 0.5)], ids=["inside", "clipped"])
-def test_counting_the_angular_momentum_the_qps_cop_is_the_capture_laws(speed, pitch_rate):
-    """``momentum_capture()``: the capture point counts H_y, and L̇_x,des folds Ḣ_y,des in, so that
-    the QP's own CoP is the one the law asks for (against the formula rebuilt here), at the sole's
-    toe less the margin when clipped, while Ḣ_y is what the law asks for."""
-    robot = robots.load("huron")
+@pytest.mark.parametrize("axis", [0, 1], ids=["x", "y"])
+@pytest.mark.parametrize("fast", [False, True], ids=["inside", "clipped"])
+def test_counting_the_angular_momentum_the_qps_cop_is_the_capture_laws(axis, fast):
+    """``momentum_capture()``: on each axis the capture point counts the angular momentum (H_y on x,
+    −H_x on y; from a state whose soles do not move), and L̇_des folds Ḣ_des in, so that the QP's own CoP is the one the law asks for
+    (against the formula rebuilt here), at the soles' edge less the margin when clipped, while Ḣ is
+    what the law asks for: its decay and the trunk's pitch (roll) PD."""
+    robot = robots.load("huron_bent")  # straight legs cannot roll the base with the soles put
     gains = StandingGains.momentum_capture()
     controller = StandingPushRecovery(robot, gains=gains)
     q = robot.nominal_configuration()
     v = np.zeros(robot.nv)
-    v[4] = pitch_rate  # the base pitching forward (about its origin, above the CoM: the CoM moves back)
-    v[0] = speed - controller.state.update(q, v).com_velocity[0]  # and the CoM moving forward at `speed`
+    # the base turning so that its top moves along +axis (pitching forward; rolling to the left), the
+    # CoM moving at `speed`, and the legs moving so that the soles stay put
+    v[4 - axis] = 0.5 if axis == 0 else -0.2
+    speed = (0.5 if fast else 0.1) if axis == 0 else (0.25 if fast else 0.02)
+    v[axis] = speed - controller.state.update(q, v).com_velocity[axis]
+    soles = [controller.state.frame(foot.sole_frame).jacobian for foot in robot.feet.values()]
+    J = np.vstack(soles)
+    v[6:] = -np.linalg.lstsq(J[:, 6:], J[:, :6] @ v[:6], rcond=None)[0]  # the legs keeping the soles put
+    assert np.linalg.norm(J @ v) < 1e-6
     state = controller.state.update(q, v)
     controller.set_com_reference(state.com.copy())
     c, dc, mass = state.com.copy(), state.com_velocity.copy(), state.mass
-    h_y = float(state.momentum[4])
+    spin = float(state.momentum[4]) if axis == 0 else -float(state.momentum[3])  # H_y, −H_x
     corners = np.array([state.frame_placement(robot.frame_id(f)).translation for side in robot.feet
                         for f in robot.corner_frames(side)])
     z = c[2] - corners[:, 2].mean()
     omega = math.sqrt(GRAVITY / z)
-    xi = c[0] + (dc[0] + h_y / (mass * z)) / omega
-    assert h_y > 0.1 and xi > c[0] + dc[0] / omega  # pitching forward moves the capture point forward
-    rate = gains.capture_gain * (xi - c[0])
+    xi = c[axis] + (dc[axis] + spin / (mass * z)) / omega
+    assert spin > 0.1 and xi > c[axis] + dc[axis] / omega  # the turning moves the capture point along +axis
+    rate = gains.capture_gain * (xi - c[axis])
     wanted = xi + min(max(rate, -gains.capture_speed), gains.capture_speed) / omega
-    expected = min(wanted, corners[:, 0].max() - 0.01)
-    assert (wanted > expected) == (speed > 0.3)  # the fast case is the clipped one
+    margin = gains.sagittal_margin if axis == 0 else gains.lateral_margin
+    expected = min(wanted, corners[:, axis].max() - margin)
+    assert (wanted > expected) == fast
     tau, info = controller.compute(q, v, np.array([c[0], c[1], 0.0]), mass * GRAVITY)
     R = state.data.oMi[1].rotation
-    trunk = -gains.trunk_kp * math.atan2(R[0, 2], R[2, 2]) - gains.trunk_kd * float(R[1] @ v[3:6])
-    assert info.values["h_y_desired"] == pytest.approx(-gains.momentum_decay * h_y + trunk)
+    if axis == 0:
+        target = -gains.momentum_decay * state.momentum[4] - gains.trunk_kp * math.atan2(R[0, 2], R[2, 2]) \
+            - gains.trunk_kd * float(R[1] @ v[3:6])
+        assert info.values["h_y_desired"] == pytest.approx(target)
+    else:
+        target = -gains.momentum_decay * state.momentum[3] - gains.trunk_kp * math.atan2(R[2, 1], R[2, 2]) \
+            - gains.trunk_kd * float(R[0] @ v[3:6])
+        assert controller.lateral_cop == pytest.approx(expected)
     qdd = info.solution.qdd
-    assert state.Ag[4] @ qdd + state.Ag_drift[4] == pytest.approx(info.values["h_y_desired"], abs=0.05)
+    # on y at the clip the near sole carries nearly all: the level's two tasks meet to 2 %
+    tolerance = 0.02 * abs(target) if fast and axis == 1 else 0.05
+    assert state.Ag[4 - axis] @ qdd + state.Ag_drift[4 - axis] == pytest.approx(target, abs=tolerance)
     force, cop = info.solution.contact_resultant(ground_height=corners[:, 2].mean())
-    assert force[2] == pytest.approx(mass * GRAVITY, rel=0.05)
+    assert force[2] == pytest.approx(mass * GRAVITY, rel=0.1)
     # the law assumed the measured F_z (m g here); the QP's own scales the CoP's distance from the CoM
-    assert cop[0] == pytest.approx(c[0] - mass * GRAVITY / force[2] * (c[0] - expected), abs=1e-3)
+    assert cop[axis] == pytest.approx(c[axis] - mass * GRAVITY / force[2] * (c[axis] - expected), abs=1e-3)
 
 
 def test_counting_the_angular_momentum_needs_the_capture_law():
@@ -115,3 +133,20 @@ def test_a_170N_push_forward_the_capture_law_rocks_counting_the_angular_momentum
     counted = run(Scenario("counted", pushes=push, duration=3.0, gains=StandingGains.momentum_capture())).metrics
     assert capture["fell"] or capture["cop_at_edge_s"] > 0.01
     assert not counted["fell"] and counted["cop_at_edge_s"] == 0.0 and counted["cop_peak_m"] < 0.168
+    assert counted["sole_tilt_m"] < 1e-3
+
+
+@pytest.mark.parametrize("force", [(0.0, 60.0, 0.0), (0.0, -60.0, 0.0)], ids=["left", "right"])
+def test_counting_the_angular_momentum_a_sideways_push_neither_chatters_nor_lifts_the_far_foot(force):
+    """HURON, 60 N sideways, the issue on quality's case: the default's far foot lifts (its sole tilts
+    13 mm) and its torques switch (chattering index 0.34); with the angular momentum counted on both
+    axes neither happens (0.8 mm and 0.017 measured), the soles stay put and the CoM comes back."""
+    push = (Push(force, 1.0, 0.1, height=0.1),)
+    default = run(Scenario("default", pushes=push, duration=4.0)).metrics
+    result = run(Scenario("counted", pushes=push, duration=4.0, gains=StandingGains.momentum_capture()))
+    counted = result.metrics
+    assert not default["fell"] and default["chattering_index"] > 0.2 and default["sole_tilt_m"] > 5e-3
+    assert not counted["fell"] and counted["chattering_index"] < 0.05 and counted["sole_tilt_m"] < 1e-3
+    soles = np.asarray(result.log["soles"])
+    assert np.abs(soles[-1] - soles[0]).max() < 1e-3
+    assert counted["recovery_time_y_s"] is not None

@@ -37,7 +37,7 @@ def test_the_capture_law_flag_names_itself_in_the_summary(tmp_path, capsys):
 def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--momentum-capture", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "L_x by the capture-point law with the angular momentum: recovered" in out
+    assert "L_x by the capture-point law, L_y by the capture-point law with the angular momentum: recovered" in out
     metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
     assert metrics["steady_state_com_error_m"] < 1e-3
 

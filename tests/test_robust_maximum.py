@@ -4,7 +4,8 @@ a bisection is misled, and the edge cases; each trial's outcome kept."""
 import numpy as np
 import pytest
 
-from scenarios.maxpush import FELL, FLAT, ROCKED, robust_maximum
+from scenarios.maxpush import FELL, FLAT, ROCKED, STEPPED, outcome_of, robust_maximum
+from scenarios.metrics import sole_tilt
 from wbc.errors import ParameterError
 
 
@@ -52,3 +53,21 @@ def test_the_ends_and_the_arguments():
     assert always.maximum == 200.0 and always.first_fall is None and always.islands == []
     with pytest.raises(ParameterError, match="fine <= min"):
         robust_maximum(lambda f: FLAT, 40.0, 200.0, fine=5.0)
+
+
+def test_a_tilted_sole_is_a_rock_even_with_the_contact_cop_off_the_edge():
+    """``sole_tilt_m``: the height spread of a grounded sole's corners; above 1 mm the run rocked
+    (Talos's rounded mesh soles lift their heels with the contact CoP short of the edge)."""
+    t = np.arange(0.0, 1.0, 0.001)
+    corners = np.zeros((t.size, 2, 4, 3))
+    corners[600:700, 0, 2:, 2] = 0.004  # the left heel corners 4 mm up for 0.1 s
+    corners[800:, 1, :2, 2] = 0.05  # the right toes 5 cm up while that foot is off the ground
+    on_ground = np.ones((t.size, 2))
+    on_ground[800:, 1] = 0.0
+    assert sole_tilt({"sole_corners": corners, "foot_on_ground": on_ground}) == pytest.approx(0.004)
+    assert sole_tilt({"sole_corners": corners[:0], "foot_on_ground": on_ground[:0]}) is None
+    flat = {"fell": False, "cop_at_edge_s": 0.0, "sole_tilt_m": 0.0005}
+    assert outcome_of(flat) == FLAT
+    assert outcome_of({**flat, "sole_tilt_m": 0.004}) == ROCKED
+    assert outcome_of({**flat, "cop_at_edge_s": 0.01}) == ROCKED
+    assert outcome_of({**flat, "steps_taken": 1, "sole_tilt_m": 0.004}) == STEPPED

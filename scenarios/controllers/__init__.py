@@ -27,6 +27,7 @@ def _lqr(scenario, robot, dt, stephens=False):
 
 def _momentum_label(scenario) -> str:
     law = {"capture": ", L_x by the capture-point law", "damping": ", L_x damped"}.get(scenario.gains.linear, "")
+    law += ", L_y by the capture-point law" if scenario.gains.lateral == "capture" else ""
     law += " with the angular momentum" if scenario.gains.capture_momentum else ""
     feet = ", quiet feet" if scenario.gains.min_corner_load > 0 or scenario.gains.force_rate_weight > 0 else ""
     return f"approach {scenario.approach}, solver {scenario.solver}{law}{feet}"

@@ -77,9 +77,10 @@ class StandingGains:
     ``"damping"`` with k2 for Abdallah–Goswami's reflex; ours: ``"capture"``, the capture-point law
     of :meth:`StandingPushRecovery._capture` on x with capture_gain, the CoP it asks for kept
     sagittal_margin [m] inside the soles, the capture point's return capped at capture_speed
-    [m/s]; with capture_momentum, the angular momentum counted in the capture point and Ḣ_y,des
-    its decay at momentum_decay [1/s] plus the trunk feedback, see
-    :meth:`StandingPushRecovery._capture`; :meth:`capture` gives the tested values); reaching, its reaching law (``"variable_power"``,
+    [m/s]; with capture_momentum, on each axis whose law is the capture law, the angular momentum
+    counted in the capture point and Ḣ_des its decay at momentum_decay [1/s] plus the trunk's PD,
+    see :meth:`StandingPushRecovery._capture_momentum`; :meth:`capture` and :meth:`momentum_capture`
+    give the tested values); reaching, its reaching law (``"variable_power"``,
     Eq. 21–22, the proposed one; ``"constant_power"`` and ``"constant_rate"``,
     Sec. 5.3's comparisons, with k, rho (ρ), phi (φ)); lam (λ), k1, k3,
     sigma (σ), eta (η) of the variable power law;
@@ -167,8 +168,9 @@ class StandingGains:
             raise ParameterError(f"weight_estimate_hz must be a cut-off >= 0 [Hz] (0: off), got {self.weight_estimate_hz!r}")
         if not (math.isfinite(self.momentum_decay) and self.momentum_decay >= 0):
             raise ParameterError(f"momentum_decay must be a rate >= 0 [1/s], got {self.momentum_decay!r}")
-        if self.capture_momentum and self.linear != "capture":
-            raise ParameterError(f"capture_momentum needs linear='capture', got linear={self.linear!r}")
+        if self.capture_momentum and self.linear != "capture" and self.lateral != "capture":
+            raise ParameterError(f"capture_momentum needs linear='capture' or lateral='capture', got "
+                                 f"linear={self.linear!r}, lateral={self.lateral!r}")
         if not (self.capture_gain >= 0 and self.capture_speed > 0):
             raise ParameterError(f"need capture_gain >= 0 [1/s] and capture_speed > 0 [m/s], got "
                                  f"{self.capture_gain!r}, {self.capture_speed!r}")
@@ -224,15 +226,17 @@ class StandingGains:
 
     @classmethod
     def momentum_capture(cls) -> "StandingGains":
-        """:meth:`capture` with the angular momentum counted (``capture_momentum``,
-        :meth:`StandingPushRecovery._capture_momentum`): Ḣ_y,des = −5 H_y plus the trunk PD in place
-        of Eq. 42, the CoP kept 1 cm inside the soles, k = 5 /s and the return capped at 0.2 m/s.
+        """The capture-point laws on x and y with the angular momentum counted
+        (``capture_momentum``, :meth:`StandingPushRecovery._capture_momentum`): Ḣ_des = −5 H plus
+        the trunk's PD in place of Eq. 42 (Ḣ_y) and the posture-level damping (Ḣ_x), the CoP kept
+        1 cm inside the soles on both axes, k = 5 /s and the return capped at 0.2 m/s.
         Measured on HURON, pushed forward (3 s runs, 10 N steps): with k = 1 /s and 0.05 m/s, as
         :meth:`capture`, the feet stay flat to 170 N and the return from 80 N takes over 5 s; with
         these, to 180 N, and 1.95 s; uncapped, to 180 N as well, but the CoP reaches 0.159 m at 80 N
-        (0.126 m capped). A margin of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge."""
+        (0.126 m capped). A margin of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge. Laterally
+        a 2 cm margin fell at 80 N to the left; 0.5 cm fell at 100 N. See the README's tables."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
-                   momentum_decay=5.0, sagittal_margin=0.01)
+                   momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01)
 
     @classmethod
     def quiet(cls) -> "StandingGains":
@@ -316,7 +320,12 @@ class StandingPushRecovery(Controller):
         elif robot.floating_base:  # the components the planar model does not have
             self.lateral = stack.add(ComTask(PD(g.lateral_kp), np.zeros(3), axes="y", name="com_y"), priority=2,
                                      weight=g.secondary_weight)
-        if robot.floating_base:
+        self.roll = None  # Ḣ_x on top, when the lateral capture law counts the angular momentum
+        if robot.floating_base and g.lateral == "capture" and g.capture_momentum:
+            self.roll = stack.add(AngularMomentumTask(axes="x", name="H_x"), priority=1)
+            stack.add(AngularMomentumTask(axes="z", damping=g.spin_damping, name="H_z"), priority=2,
+                      weight=g.secondary_weight)
+        elif robot.floating_base:
             stack.add(AngularMomentumTask(axes="xz", damping=g.spin_damping, name="H_xz"), priority=2,
                       weight=g.secondary_weight)
         # spread the forces (and with a rate, keep their split from switching) at the posture's level
@@ -396,44 +405,54 @@ class StandingPushRecovery(Controller):
         extent = [self.state.frame_placement(fid).translation[axis] for fid in self._corners]
         return min(max(cop, min(extent) + margin), max(extent) - margin)
 
-    def _capture_momentum(self, fz: float) -> float:
-        """The capture-point law on x with the whole body's angular momentum counted
-        (``capture_momentum``): sets L̇_x,des and returns Ḣ_y,des [N m].
+    def _capture_momentum(self, axis: int, fz: float) -> float:
+        """The capture-point law on one horizontal axis with the whole body's angular momentum
+        counted (``capture_momentum``; 0: x, with ``linear="capture"``; 1: y, with
+        ``lateral="capture"``): sets L̇_des on that axis and returns Ḣ_des [N m] (Ḣ_y for x, Ḣ_x
+        for y; the level-1 tasks take it).
 
-        A push above the CoM gives the robot angular momentum H_y as well as linear momentum (at
+        A push above the CoM gives the robot angular momentum as well as linear momentum (at
         0.1 m above HURON's hip, 0.43 m above its CoM: 43 N m s per 100 N s), and HURON has no
-        upper body to keep it in: it must leave through the CoP like the linear momentum. About a
-        ground point p below the CoM at height z, the momentum L_p = m z ċ_x + H_y changes only by
-        gravity's moment, L̇_p = F_z (c_x − p), so the capture point of L_p,
+        upper body to keep it in: it must leave through the CoP like the linear momentum. On x,
+        about a ground point p below the CoM at height z, the momentum L_p = m z ċ_x + H_y changes
+        only by gravity's moment, L̇_p = F_z (c_x − p), so the capture point of L_p,
         ξ = c_x + (ċ_x + H_y / (m z)) / ω (:func:`wbc.balance.capture_point` with the angular
-        momentum), obeys ξ̇ = ω (ξ − p) − H_y / (m z): the linear inverted
-        pendulum's, with the CoP p, plus what angular momentum the body holds. p follows from ξ as in
-        :meth:`_capture`. Ḣ_y,des = −k H_y (``momentum_decay``) plus the trunk feedback, and the CoM
-        is given c̈_x = [F_z (c_x − p) − Ḣ_y,des] / (m z), so that the two level-1 tasks together put
-        the QP's CoP on p (Ḣ_y = −z F_x − (p − c_x) F_z, module docstring) whatever the angular
-        momentum asks for: the CoP is spent on the pendulum first and stays ``sagittal_margin``
-        inside the sole; the trunk's rate trades against the CoM's acceleration instead.
+        momentum; on y, −H_x in place of H_y), obeys ξ̇ = ω (ξ − p) − H_y / (m z): the linear
+        inverted pendulum's, with the CoP p, plus what angular momentum the body holds. p follows
+        from ξ as in :meth:`_capture`, kept ``sagittal_margin`` (``lateral_margin``) inside the
+        soles. Ḣ_des = −k H (``momentum_decay``) plus a PD on the trunk's pitch (roll), and the
+        CoM is given c̈_x = [F_z (c_x − p_x) − Ḣ_y,des] / (m z), c̈_y = [F_z (c_y − p_y) + Ḣ_x,des]
+        / (m z), so that the level-1 tasks together put the QP's CoP on p (from
+        Ḣ = (p − c) × F, module docstring) whatever the angular momentum asks for: the CoP is spent
+        on the pendulum first; the trunk's rate trades against the CoM's acceleration instead.
 
         A departure from the thesis: Eq. 42 sets Ḣ_y from the measured CoP and Eq. 38 c̈_x from the
         CoM error alone, each without the other's CoP; with the capture law of :meth:`_capture` and
         Eq. 42 kept, the trunk feedback after a 160 N push took the QP's CoP to the toe, 4 cm past
-        what the capture law asked for, and the feet rocked. F_z is the measured normal force
-        (low-passed), m g if the feet carry nothing."""
+        what the capture law asked for, and the feet rocked. Laterally the roll angular momentum
+        is then on top (Ḣ_x) instead of damped at the posture's level, where it moved the CoP past
+        the lateral law's and unloaded the far foot. F_z is the measured normal force (low-passed),
+        m g if the feet carry nothing."""
         g, s = self.gains, self.state
         c, dc = s.com, s.com_velocity
         height = c[2] - float(np.mean([s.frame_placement(fid).translation[2] for fid in self._corners]))
         omega = math.sqrt(GRAVITY / height)
-        xi = capture_point([c[0], c[1], height], dc, angular_momentum=s.momentum[3:], mass=s.mass)[0]
-        cop = self._capture_cop(0, xi, omega, g.sagittal_margin)
-        if g.trunk == "posture_momentum":
-            rate = -g.momentum_decay * float(s.momentum[4]) + self.posture_momentum()
+        xi = capture_point([c[0], c[1], height], dc, angular_momentum=s.momentum[3:], mass=s.mass)[axis]
+        margin = g.sagittal_margin if axis == 0 else g.lateral_margin
+        cop = self._capture_cop(axis, xi, omega, margin)
+        h = float(s.momentum[4 - axis])  # H_y for x, H_x for y
+        if axis == 0 and g.trunk == "posture_momentum":
+            rate = -g.momentum_decay * h + self.posture_momentum()
         else:
-            pitch, omega_y = self.trunk_pitch()
-            rate = -g.momentum_decay * float(s.momentum[4]) - g.trunk_kp * pitch - g.trunk_kd * omega_y
+            angle, angle_rate = self.trunk_pitch() if axis == 0 else self.trunk_roll()
+            rate = -g.momentum_decay * h - g.trunk_kp * angle - g.trunk_kd * angle_rate
         weight = fz if fz > 0 else s.mass * GRAVITY
         acceleration = np.zeros(3)
-        acceleration[0] = (weight * (c[0] - cop) - rate) / (s.mass * height)
-        self.linear.set_reference(c, dc, acceleration)
+        # F_x = [F_z (c_x − p_x) − Ḣ_y] / z and F_y = [F_z (c_y − p_y) + Ḣ_x] / z
+        acceleration[axis] = (weight * (c[axis] - cop) + (rate if axis else -rate)) / (s.mass * height)
+        (self.linear if axis == 0 else self.lateral).set_reference(c, dc, acceleration)
+        if axis == 1:
+            self.lateral_cop = cop
         return rate
 
     def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
@@ -472,6 +491,11 @@ class StandingPushRecovery(Controller):
             base = s.frame(self.base_frame)
             R, omega_y = base.rotation, float(base.velocity[4])
         return math.atan2(R[0, 2], R[2, 2]), omega_y
+
+    def trunk_roll(self) -> tuple[float, float]:
+        """The free flyer's roll φ [rad] and roll rate ω_x [rad/s] (world x)."""
+        R = self.state.data.oMi[1].rotation
+        return math.atan2(R[2, 1], R[2, 2]), float(R[0] @ self.state.v[3:6])
 
     def posture_momentum(self) -> float:
         """Ḣ_y that the posture law's joint accelerations φ_N would produce, A_H,y q̈ + Ȧ_H,y q̇.
@@ -525,11 +549,13 @@ class StandingPushRecovery(Controller):
             p.set_reference(s.q[p.q_idx], self.recovery.velocity(s)[p.v_idx])
         fz_filtered = self.fz_filter(fz)
         self.compensate(fz, sensors_ok)
-        if self.gains.lateral == "capture" and self.robot.floating_base:
+        if self.roll is not None:
+            self.roll.set_target({"Hx": self._capture_momentum(1, fz_filtered)})
+        elif self.gains.lateral == "capture" and self.robot.floating_base:
             self.lateral_cop = self._capture(1, self.lateral, self.gains.lateral_margin)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
-        if self.gains.capture_momentum:
-            h_y = self._capture_momentum(fz_filtered)
+        if self.gains.capture_momentum and self.gains.linear == "capture":
+            h_y = self._capture_momentum(0, fz_filtered)
             com_acc = float(self.linear.com_acceleration(s)[0])
         else:
             if self.gains.linear == "capture":
