@@ -354,7 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--momentum-capture", action="store_true",
                      help="the capture-point law with the angular momentum counted and the CoP kept for the "
                           "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
-                          "where --capture-law rocks from 150 N; chattering under 0.02 in every direction)")
+                          "where --capture-law rocks from 150 N; chattering under 0.02 in every direction up to 60 %% of "
+                          "its robust maximum there)")
     run.add_argument("--quiet-feet", action="store_true",
                      help="the standing controller's soles kept loaded at every corner and their forces kept from "
                           "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "

@@ -26,7 +26,7 @@ along y, with the suffix ``_y``):
 * ``cop_at_edge_s``: time the CoP from pybullet's contact points spends within
   2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
 * ``sole_tilt_m``: the largest height difference between the corners of a sole the simulator
-  has on the ground: a sole rolling onto an edge or a toe (HURON's box soles read 0 when flat;
+  has on the ground (the corners placed by the measured configuration, as the controller sees it): a sole rolling onto an edge or a toe (HURON's box soles read 0 when flat;
   Talos's mesh soles 0.15 mm at rest). It sees what ``cop_at_edge_s`` does not: Talos's mesh is
   rounded short of its sole rectangle, and its heels lifted 35 mm at 80 N with the contact CoP
   4 mm short of the edge; so does a far foot rolling on its side edge. None without the

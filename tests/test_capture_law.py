@@ -25,7 +25,7 @@ def test_the_cop_drives_the_capture_point_home_within_the_soles(speed, offset):
     v[0] = speed  # the base (and the CoM with it) moving forward
     state = controller.state.update(q, v)
     controller.set_com_reference(state.com - np.array([offset, 0.0, 0.0]))  # the CoM `offset` ahead of it
-    cop = controller._capture(0, controller.linear, gains.sagittal_margin)
+    cop = controller._capture(0, controller.linear, gains.sagittal_margin, controller._corner_points())
     c, dc = state.com, state.com_velocity
     omega = math.sqrt(GRAVITY / c[2])
     xi = c[0] + dc[0] / omega
@@ -51,6 +51,8 @@ def test_bad_capture_gains_are_named(changes, message):
 def test_the_planar_model_has_no_soles_for_the_capture_law():
     with pytest.raises(ParameterError, match="floating-base"):
         StandingPushRecovery(robots.load("huron_sagittal"), gains=StandingGains.capture())
+    with pytest.raises(ParameterError, match="capture_momentum"):  # not silently ignored on y
+        StandingPushRecovery(robots.load("huron_sagittal"), gains=StandingGains(lateral="capture", capture_momentum=True))
 
 
 def test_a_130N_push_forward_the_sliding_mode_rocks_through_the_capture_law_keeps_the_feet_flat():

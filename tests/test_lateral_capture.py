@@ -25,7 +25,7 @@ def test_the_lateral_cop_drives_the_capture_point_home_within_the_feet(lateral_s
     v[1] = lateral_speed  # the base (and the CoM with it) moving to the left
     state = controller.state.update(q, v)
     controller.set_com_reference(state.com.copy())
-    lateral_cop = controller._capture(1, controller.lateral, gains.lateral_margin)
+    lateral_cop = controller._capture(1, controller.lateral, gains.lateral_margin, controller._corner_points())
     c, dc = state.com, state.com_velocity
     omega = math.sqrt(GRAVITY / c[2])
     xi = c[1] + dc[1] / omega

@@ -15,7 +15,8 @@ leave nothing for the posture; the thesis's planar robot has three joints, two
 momentum tasks and one degree of freedom for its posture. The same structure
 is kept in 3D: the two sagittal components L̇_x and Ḣ_y on top, leaving four
 for the posture level, where the lateral CoM and the yaw/roll angular momentum
-are regulated only as far as they do not starve the posture. L̇_z is not
+are regulated only as far as they do not starve the posture (with
+``StandingGains.momentum_capture()``, L̇_y and Ḣ_x are on top as well, leaving two). L̇_z is not
 regulated: from straight legs (the home posture) no joint acceleration moves
 the CoM vertically, and the posture keeps the height.
 
@@ -313,8 +314,9 @@ class StandingPushRecovery(Controller):
         self.lateral_cop = float("nan")  # the lateral CoP the capture-point law asks for (lateral="capture")
         self._corners = ([robot.frame_id(c) for side in robot.feet for c in robot.corner_frames(side)]
                          if robot.floating_base else [])
-        if g.linear == "capture" and not robot.floating_base:
-            raise ParameterError("linear='capture' reads the soles' corners: it needs a floating-base robot")
+        if (g.linear == "capture" or g.capture_momentum) and not robot.floating_base:
+            raise ParameterError("linear='capture' and capture_momentum read the soles' corners: they need a "
+                                 "floating-base robot")
         if robot.floating_base and g.lateral == "capture":
             self.lateral = stack.add(LinearMomentumTask(PD(0.0, 0.0), np.zeros(3), axes="y", name="L_y"), priority=1)
         elif robot.floating_base:  # the components the planar model does not have
@@ -373,7 +375,11 @@ class StandingPushRecovery(Controller):
             self.extra_weight = self.weight_filter(fz) - s.mass * GRAVITY
         s.h += s.J_com[2] * self.extra_weight
 
-    def _capture(self, axis: int, task: LinearMomentumTask, margin: float) -> float:
+    def _corner_points(self) -> np.ndarray:
+        """The soles' corners (world, 8 x 3) at the state, for the capture laws."""
+        return np.array([self.state.frame_placement(fid).translation for fid in self._corners])
+
+    def _capture(self, axis: int, task: LinearMomentumTask, margin: float, corners: np.ndarray) -> float:
         """A capture-point law on one horizontal axis (0: x, ``linear="capture"``; 1: y,
         ``lateral="capture"``), from the linear inverted pendulum: the capture point
         ξ = c + ċ/ω (Eq. 61 on that axis) is driven to the CoM reference as ξ̇ = −k (ξ − c_ref) by
@@ -386,30 +392,30 @@ class StandingPushRecovery(Controller):
         share of the weight). Along x the thesis's sliding mode (Eq. 16–22, 38) asks for an
         acceleration from the CoM error alone; this law asks for the CoP that stops the pendulum,
         and uses the sole to its toe (``sagittal_margin`` short of it) as soon as the capture point
-        is there."""
+        is there. ``corners``: :meth:`_corner_points`."""
         s = self.state
         c, dc = s.com, s.com_velocity
         omega = math.sqrt(GRAVITY / c[2])
-        cop = self._capture_cop(axis, c[axis] + dc[axis] / omega, omega, margin)
+        cop = self._capture_cop(axis, c[axis] + dc[axis] / omega, omega, margin, corners)
         acceleration = np.zeros(3)
         acceleration[axis] = omega**2 * (c[axis] - cop)
         task.set_reference(c, dc, acceleration)
         return cop
 
-    def _capture_cop(self, axis: int, xi: float, omega: float, margin: float) -> float:
+    def _capture_cop(self, axis: int, xi: float, omega: float, margin: float, corners: np.ndarray) -> float:
         """The CoP p = ξ + (k/ω)(ξ − c_ref) of the capture-point laws, the return's rate k (ξ − c_ref)
         capped at ``capture_speed``, clipped to the soles' extent along ``axis`` less ``margin``."""
         g = self.gains
         rate = g.capture_gain * (xi - self._com_reference[axis])
         cop = xi + min(max(rate, -g.capture_speed), g.capture_speed) / omega
-        extent = [self.state.frame_placement(fid).translation[axis] for fid in self._corners]
-        return min(max(cop, min(extent) + margin), max(extent) - margin)
+        extent = corners[:, axis]
+        return min(max(cop, float(extent.min()) + margin), float(extent.max()) - margin)
 
-    def _capture_momentum(self, axis: int, fz: float) -> float:
-        """The capture-point law on one horizontal axis with the whole body's angular momentum
-        counted (``capture_momentum``; 0: x, with ``linear="capture"``; 1: y, with
-        ``lateral="capture"``): sets L̇_des on that axis and returns Ḣ_des [N m] (Ḣ_y for x, Ḣ_x
-        for y; the level-1 tasks take it).
+    def _capture_momentum(self, fz: float, corners: np.ndarray) -> dict[int, float]:
+        """The capture-point laws with the whole body's angular momentum counted
+        (``capture_momentum``), on x with ``linear="capture"`` and on y with ``lateral="capture"``:
+        sets L̇_des on those axes and returns Ḣ_des [N m] by axis (0: Ḣ_y, 1: Ḣ_x; the level-1
+        tasks take them). ``corners``: :meth:`_corner_points`.
 
         A push above the CoM gives the robot angular momentum as well as linear momentum (at
         0.1 m above HURON's hip, 0.43 m above its CoM: 43 N m s per 100 N s), and HURON has no
@@ -420,7 +426,8 @@ class StandingPushRecovery(Controller):
         momentum; on y, −H_x in place of H_y), obeys ξ̇ = ω (ξ − p) − H_y / (m z): the linear
         inverted pendulum's, with the CoP p, plus what angular momentum the body holds. p follows
         from ξ as in :meth:`_capture`, kept ``sagittal_margin`` (``lateral_margin``) inside the
-        soles. Ḣ_des = −k H (``momentum_decay``) plus a PD on the trunk's pitch (roll), and the
+        soles. Ḣ_des = −k H (``momentum_decay``) plus a PD on the trunk's pitch (roll; with the
+        pitch's gains trunk_kp and trunk_kd; ``trunk="posture_momentum"`` applies on x only), and the
         CoM is given c̈_x = [F_z (c_x − p_x) − Ḣ_y,des] / (m z), c̈_y = [F_z (c_y − p_y) + Ḣ_x,des]
         / (m z), so that the level-1 tasks together put the QP's CoP on p (from
         Ḣ = (p − c) × F, module docstring) whatever the angular momentum asks for: the CoP is spent
@@ -435,25 +442,30 @@ class StandingPushRecovery(Controller):
         m g if the feet carry nothing."""
         g, s = self.gains, self.state
         c, dc = s.com, s.com_velocity
-        height = c[2] - float(np.mean([s.frame_placement(fid).translation[2] for fid in self._corners]))
+        height = c[2] - float(corners[:, 2].mean())  # above the soles' corners
         omega = math.sqrt(GRAVITY / height)
-        xi = capture_point([c[0], c[1], height], dc, angular_momentum=s.momentum[3:], mass=s.mass)[axis]
-        margin = g.sagittal_margin if axis == 0 else g.lateral_margin
-        cop = self._capture_cop(axis, xi, omega, margin)
-        h = float(s.momentum[4 - axis])  # H_y for x, H_x for y
-        if axis == 0 and g.trunk == "posture_momentum":
-            rate = -g.momentum_decay * h + self.posture_momentum()
-        else:
-            angle, angle_rate = self.trunk_pitch() if axis == 0 else self.trunk_roll()
-            rate = -g.momentum_decay * h - g.trunk_kp * angle - g.trunk_kd * angle_rate
+        xi = capture_point([c[0], c[1], height], dc, angular_momentum=s.momentum[3:], mass=s.mass)
         weight = fz if fz > 0 else s.mass * GRAVITY
-        acceleration = np.zeros(3)
-        # F_x = [F_z (c_x − p_x) − Ḣ_y] / z and F_y = [F_z (c_y − p_y) + Ḣ_x] / z
-        acceleration[axis] = (weight * (c[axis] - cop) + (rate if axis else -rate)) / (s.mass * height)
-        (self.linear if axis == 0 else self.lateral).set_reference(c, dc, acceleration)
-        if axis == 1:
-            self.lateral_cop = cop
-        return rate
+        rates = {}
+        for axis in (1, 0):
+            if (g.linear if axis == 0 else g.lateral) != "capture":
+                continue
+            margin = g.sagittal_margin if axis == 0 else g.lateral_margin
+            cop = self._capture_cop(axis, float(xi[axis]), omega, margin, corners)
+            h = float(s.momentum[4 - axis])  # H_y for x, H_x for y
+            if axis == 0 and g.trunk == "posture_momentum":
+                rate = -g.momentum_decay * h + self.posture_momentum()
+            else:
+                angle, angle_rate = self.trunk_pitch() if axis == 0 else self.trunk_roll()
+                rate = -g.momentum_decay * h - g.trunk_kp * angle - g.trunk_kd * angle_rate
+            acceleration = np.zeros(3)
+            # F_x = [F_z (c_x − p_x) − Ḣ_y] / z and F_y = [F_z (c_y − p_y) + Ḣ_x] / z
+            acceleration[axis] = (weight * (c[axis] - cop) + (rate if axis else -rate)) / (s.mass * height)
+            (self.linear if axis == 0 else self.lateral).set_reference(c, dc, acceleration)
+            if axis == 1:
+                self.lateral_cop = cop
+            rates[axis] = rate
+        return rates
 
     def angular_target(self, cop_x: float, fz: float, com_acc: float) -> float:
         """Ḣ_y,des [N m]: Eq. 41 or Eq. 42 (signs as in the module docstring), plus trunk feedback.
@@ -549,17 +561,21 @@ class StandingPushRecovery(Controller):
             p.set_reference(s.q[p.q_idx], self.recovery.velocity(s)[p.v_idx])
         fz_filtered = self.fz_filter(fz)
         self.compensate(fz, sensors_ok)
+        g = self.gains
+        corners = (self._corner_points() if self.robot.floating_base and "capture" in (g.linear, g.lateral)
+                   else None)
+        rates = self._capture_momentum(fz_filtered, corners) if g.capture_momentum else {}
         if self.roll is not None:
-            self.roll.set_target({"Hx": self._capture_momentum(1, fz_filtered)})
-        elif self.gains.lateral == "capture" and self.robot.floating_base:
-            self.lateral_cop = self._capture(1, self.lateral, self.gains.lateral_margin)
+            self.roll.set_target({"Hx": rates[1]})
+        elif g.lateral == "capture" and self.robot.floating_base:
+            self.lateral_cop = self._capture(1, self.lateral, g.lateral_margin, corners)
         cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
-        if self.gains.capture_momentum and self.gains.linear == "capture":
-            h_y = self._capture_momentum(0, fz_filtered)
+        if 0 in rates:
+            h_y = rates[0]
             com_acc = float(self.linear.com_acceleration(s)[0])
         else:
-            if self.gains.linear == "capture":
-                self._capture(0, self.linear, self.gains.sagittal_margin)
+            if g.linear == "capture":
+                self._capture(0, self.linear, g.sagittal_margin, corners)
             com_acc = float(self.linear.com_acceleration(s)[0])
             h_y = self.angular_target(cop_x, fz_filtered, com_acc)
         self.angular.set_target({"Hy": h_y})
