@@ -132,8 +132,8 @@ def _maxpush(args) -> int:
     from .outputs import run_folder
     from .thesis import get
 
-    scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
-                                               controller=args.controller)
+    scenario = _with_presets(get(args.scenario).with_options(robot=args.robot, approach=args.approach,
+                                                             solver=args.solver, controller=args.controller), args)
     print(f"{scenario.name} on {scenario.robot}, {scenario.label()}: the push on a {args.coarse:g} N grid from "
           f"{args.low:g} to {args.high:g} N, the first fall's edge on a {args.fine:g} N grid", flush=True)
     result = robust_maximum(push_outcome(scenario, args.settle), args.low, args.high, args.coarse, args.fine,
@@ -179,16 +179,7 @@ def _run(args) -> int:
                                                control_period=args.control_period, faults=_faults(args))
     if args.weight_estimate is not None:
         scenario = _with_standing(scenario, weight_estimate_hz=args.weight_estimate)
-    from .controllers import StandingGains
-
-    presets = [(args.capture_law, StandingGains.capture(), ("linear", "capture_gain", "capture_speed")),
-               (args.momentum_capture, StandingGains.momentum_capture(),
-                ("linear", "capture_gain", "capture_speed", "capture_momentum", "momentum_decay", "sagittal_margin",
-                 "lateral", "lateral_margin")),
-               (args.quiet_feet, StandingGains.quiet(), ("force_weight", "force_rate_weight", "min_corner_load"))]
-    for wanted, preset, fields in presets:  # each flag takes its preset's own fields, so that they combine
-        if wanted:
-            scenario = _with_standing(scenario, **{name: getattr(preset, name) for name in fields})
+    scenario = _with_presets(scenario, args)
     _writable_folder(args.out, "--out")  # the outputs' places, checked before the run
     if args.record:
         _writable_folder(os.path.dirname(os.path.abspath(args.record)), "--record")
@@ -279,6 +270,41 @@ def _faults(args):
     return Faults(**given) if given else None
 
 
+def _with_presets(scenario, args):
+    """The scenario with the standing presets its flags ask for (:func:`_standing_flags`): each takes
+    the fields its preset sets apart from the defaults, so that they combine."""
+    from dataclasses import fields
+
+    from .controllers import StandingGains
+
+    default = StandingGains()
+    for wanted, preset in ((args.capture_law, StandingGains.capture()),
+                           (args.momentum_capture, StandingGains.momentum_capture()),
+                           (args.quiet_feet, StandingGains.quiet())):
+        if wanted:
+            changes = {f.name: getattr(preset, f.name) for f in fields(preset)
+                       if getattr(preset, f.name) != getattr(default, f.name)}
+            scenario = _with_standing(scenario, **changes)
+    return scenario
+
+
+def _standing_flags(parser) -> None:
+    """The standing controller's presets, for ``run`` and ``maxpush`` (:func:`_with_presets`)."""
+    parser.add_argument("--capture-law", action="store_true",
+                     help="the standing controller's L_x from the capture point instead of the thesis's sliding "
+                          "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "
+                          "from 100 N)")
+    parser.add_argument("--momentum-capture", action="store_true",
+                     help="the capture-point law with the angular momentum counted and the CoP kept for the "
+                          "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
+                          "where --capture-law rocks from 150 N; chattering under 0.02 in every direction up to 60 %% of "
+                          "its robust maximum there)")
+    parser.add_argument("--quiet-feet", action="store_true",
+                     help="the standing controller's soles kept loaded at every corner and their forces kept from "
+                          "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
+                          "topples from 25 N backward)")
+
+
 def _with_standing(scenario, **changes):
     """The scenario with ``changes`` to the standing controller's gains (the stepping controller's
     standing phases too)."""
@@ -347,19 +373,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="model-error compensation: the weight the feet measure, low-passed at HZ (0.5 is "
                           "tested), against the model's (StandingGains.weight_estimate_hz; off by default, "
                           "as the thesis)")
-    run.add_argument("--capture-law", action="store_true",
-                     help="the standing controller's L_x from the capture point instead of the thesis's sliding "
-                          "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "
-                          "from 100 N)")
-    run.add_argument("--momentum-capture", action="store_true",
-                     help="the capture-point law with the angular momentum counted and the CoP kept for the "
-                          "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
-                          "where --capture-law rocks from 150 N; chattering under 0.02 in every direction up to 60 %% of "
-                          "its robust maximum there)")
-    run.add_argument("--quiet-feet", action="store_true",
-                     help="the standing controller's soles kept loaded at every corner and their forces kept from "
-                          "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
-                          "topples from 25 N backward)")
+    _standing_flags(run)
     run.add_argument("--viewer-address", default="127.0.0.1", metavar="ADDRESS",
                      help="the interface the viewer's web page is served on (default: this machine only; "
                           "0.0.0.0 shares it with the network)")
@@ -379,6 +393,7 @@ def build_parser() -> argparse.ArgumentParser:
     maxpush.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     maxpush.add_argument("--controller", choices=list(CONTROLLERS), default=None,
                      help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (Ch. 7)")
+    _standing_flags(maxpush)
     maxpush.add_argument("--low", type=float, default=40.0, help="the grid's first force [N]")
     maxpush.add_argument("--high", type=float, default=200.0, help="the grid's last force [N]")
     maxpush.add_argument("--coarse", type=float, default=10.0, help="the survival map's step [N]")

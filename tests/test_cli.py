@@ -122,6 +122,19 @@ def test_maxpush_writes_the_robust_maximum_and_its_trials(tmp_path, capsys):
     assert f"robust maximum {report['robust_maximum_n']:g} N" in capsys.readouterr().out
 
 
+def test_maxpush_takes_the_standing_presets(tmp_path, capsys):
+    """``--momentum-capture`` on maxpush as on run: 180 N forward is absorbed with the feet flat,
+    190 N falls (the README's sweep and 10 N grid)."""
+    code = main(["maxpush", "thesis-80N-approach2", "--momentum-capture", "--low", "180", "--high", "190",
+                 "--coarse", "10", "--fine", "2", "--out", str(tmp_path)])
+    assert code == 0
+    assert "with the angular momentum" in capsys.readouterr().out
+    report = json.loads((tmp_path / "thesis-80N-approach2" / "maxpush.json").read_text())
+    outcomes = dict((t["force_n"], t["outcome"]) for t in report["trials"])
+    assert outcomes[180.0] == "feet flat" and outcomes[190.0] == "fell"
+    assert 180.0 <= report["robust_maximum_n"] < 190.0 and report["flat_maximum_n"] >= 180.0
+
+
 def test_demo_balances_the_model_and_prints_its_figures(capsys):
     assert main(["demo", "--duration", "0.3", "--solver", "cascade"]) == 0
     result = json.loads(capsys.readouterr().out)
