@@ -231,11 +231,12 @@ class StandingGains:
         (``capture_momentum``, :meth:`StandingPushRecovery._capture_momentum`): Ḣ_des = −5 H plus
         the trunk's PD in place of Eq. 42 (Ḣ_y) and the posture-level damping (Ḣ_x), the CoP kept
         1 cm inside the soles on both axes, k = 5 /s and the return capped at 0.2 m/s.
-        Measured on HURON, pushed forward (3 s runs, 10 N steps): with k = 1 /s and 0.05 m/s, as
-        :meth:`capture`, the feet stay flat to 170 N and the return from 80 N takes over 5 s; with
-        these, to 180 N, and 1.95 s; uncapped, to 180 N as well, but the CoP reaches 0.159 m at 80 N
-        (0.126 m capped). A margin of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge. Laterally
-        a 2 cm margin fell at 80 N to the left; 0.5 cm fell at 100 N. See the README's tables."""
+        Measured on HURON, pushed forward (3 s runs, 10 N steps; the x law alone, y as the default):
+        with k = 1 /s and 0.05 m/s, as :meth:`capture`, the feet stay flat to 170 N and the return
+        from 80 N takes over 5 s; with these, to 180 N, and 1.95 s (1.96 s with the y law too);
+        uncapped, to 180 N as well, but the CoP reaches 0.159 m at 80 N (0.126 m capped). A margin
+        of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge. Laterally (both laws) a 2 cm margin
+        fell at 80 N to the left; 0.5 cm fell at 100 N. See the README's tables."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01)
 
