@@ -51,9 +51,9 @@ def _soak(args) -> int:
     from .outputs import run_folder
     from .soak import RECOVERED_M, run_soak, soak_report, soak_scenario
 
-    scenario = soak_scenario(args.duration, args.seed, args.fraction, args.robot)
+    scenario = _with_presets(soak_scenario(args.duration, args.seed, args.fraction, args.robot), args)
     folder = run_folder(args.out, scenario.name, scenario.robot)
-    print(f"soak on {scenario.robot}: {scenario.description}, {args.duration:.0f} s; log streamed to "
+    print(f"soak on {scenario.robot}, {scenario.label()}: {scenario.description}, {args.duration:.0f} s; log streamed to "
           f"{folder}/log/", flush=True)
     result, memory = run_soak(scenario, os.path.join(folder, "log"))
     report = soak_report(result, memory)
@@ -289,7 +289,7 @@ def _with_presets(scenario, args):
 
 
 def _standing_flags(parser) -> None:
-    """The standing controller's presets, for ``run`` and ``maxpush`` (:func:`_with_presets`)."""
+    """The standing controller's presets, for ``run``, ``maxpush`` and ``soak`` (:func:`_with_presets`)."""
     parser.add_argument("--capture-law", action="store_true",
                      help="the standing controller's L_x from the capture point instead of the thesis's sliding "
                           "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "
@@ -423,6 +423,7 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--fraction", type=float, default=0.7,
                       help="the pushes' largest magnitude, as a fraction of the standing maximum in their direction")
     soak.add_argument("--robot", default="huron", help="a robot whose standing maxima are measured (huron)")
+    _standing_flags(soak)
     soak.add_argument("--out", default="out", help="output directory")
     soak.set_defaults(func=_soak)
     demo = sub.add_parser("demo", help="standing-balance demo on the model (no simulator)")

@@ -37,7 +37,7 @@ def test_the_capture_law_flag_names_itself_in_the_summary(tmp_path, capsys):
 def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--momentum-capture", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "L_x by the capture-point law, L_y by the capture-point law with the angular momentum: recovered" in out
+    assert "on huron, solver hqp, L_x and L_y by the capture-point laws with the angular momentum: recovered" in out
     metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
     assert metrics["steady_state_com_error_m"] < 1e-3
 
@@ -133,6 +133,14 @@ def test_maxpush_takes_the_standing_presets(tmp_path, capsys):
     outcomes = dict((t["force_n"], t["outcome"]) for t in report["trials"])
     assert outcomes[180.0] == "feet flat" and outcomes[190.0] == "fell"
     assert 180.0 <= report["robust_maximum_n"] < 190.0 and report["flat_maximum_n"] >= 180.0
+
+
+def test_soak_takes_the_standing_presets(tmp_path, capsys):
+    assert main(["soak", "--duration", "6", "--seed", "1", "--momentum-capture", "--out", str(tmp_path)]) == 0
+    assert "soak on huron, solver hqp, L_x and L_y by the capture-point laws with the angular momentum" in \
+        capsys.readouterr().out
+    report = json.loads((tmp_path / "soak" / "soak.json").read_text())
+    assert not report["fell"] and report["pushes"] == report["recovered"] == 1
 
 
 def test_demo_balances_the_model_and_prints_its_figures(capsys):

@@ -26,11 +26,16 @@ def _lqr(scenario, robot, dt, stephens=False):
 
 
 def _momentum_label(scenario) -> str:
-    law = {"capture": ", L_x by the capture-point law", "damping": ", L_x damped"}.get(scenario.gains.linear, "")
-    law += ", L_y by the capture-point law" if scenario.gains.lateral == "capture" else ""
-    law += " with the angular momentum" if scenario.gains.capture_momentum else ""
-    feet = ", quiet feet" if scenario.gains.min_corner_load > 0 or scenario.gains.force_rate_weight > 0 else ""
-    return f"approach {scenario.approach}, solver {scenario.solver}{law}{feet}"
+    g = scenario.gains
+    axes = [name for name, law in (("L_x", g.linear), ("L_y", g.lateral)) if law == "capture"]
+    law = ", L_x damped" if g.linear == "damping" else ""
+    if axes:
+        law = f", {' and '.join(axes)} by the capture-point law{'s' if len(axes) > 1 else ''}"
+        law += " with the angular momentum" if g.capture_momentum else ""
+    feet = ", quiet feet" if g.min_corner_load > 0 or g.force_rate_weight > 0 else ""
+    # with the angular momentum counted on x, Ḣ_y is the law's, not Eq. 41/42's
+    approach = "" if g.capture_momentum and g.linear == "capture" else f"approach {scenario.approach}, "
+    return f"{approach}solver {scenario.solver}{law}{feet}"
 
 
 register_controller("momentum", _momentum, _momentum_label)
