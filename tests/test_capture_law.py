@@ -12,7 +12,7 @@ import robots
 from scenarios import Push, Scenario, run
 from scenarios.controllers import StandingGains
 from scenarios.controllers.standing import GRAVITY, StandingPushRecovery
-from wbc.errors import ParameterError
+from wbc.errors import ParameterError, StateError
 
 
 @pytest.mark.parametrize("speed, offset", [(0.02, 0.0), (0.6, 0.0), (0.0, 0.2)], ids=["inside", "clipped", "capped"])
@@ -142,7 +142,8 @@ def test_a_170N_push_forward_the_capture_law_rocks_counting_the_angular_momentum
 def test_counting_the_angular_momentum_a_sideways_push_neither_chatters_nor_lifts_the_far_foot(force):
     """HURON, 60 N sideways, the issue on quality's case: the default's far foot lifts (its sole tilts
     13 mm) and its torques switch (chattering index 0.34); with the angular momentum counted on both
-    axes neither happens (0.8 mm and 0.017 measured), the soles stay put and the CoM comes back."""
+    axes neither happens (0.1 mm and 0.006 measured at 60 N left), the soles stay put and the CoM
+    comes back."""
     push = (Push(force, 1.0, 0.1, height=0.1),)
     default = run(Scenario("default", pushes=push, duration=4.0)).metrics
     result = run(Scenario("counted", pushes=push, duration=4.0, gains=StandingGains.momentum_capture()))
@@ -152,3 +153,15 @@ def test_counting_the_angular_momentum_a_sideways_push_neither_chatters_nor_lift
     soles = np.asarray(result.log["soles"])
     assert np.abs(soles[-1] - soles[0]).max() < 1e-3
     assert counted["recovery_time_y_s"] is not None
+
+
+def test_the_capture_laws_name_a_com_below_the_soles():
+    """A falling robot can pass under its own soles between two fall checks (Talos, 130 N forward):
+    a named StateError, which the run loop records as a fall, not a math domain error."""
+    robot = robots.load("huron")
+    controller = StandingPushRecovery(robot, gains=StandingGains.momentum_capture())
+    q = robot.nominal_configuration()
+    q[2] -= 1.0  # the base (and the CoM) a metre down, below the soles the legs hang from
+    q[3:7] = [1.0, 0.0, 0.0, 0.0]  # upside down: x by 180 degrees (quaternion x, y, z, w)
+    with pytest.raises(StateError, match="above the soles"):
+        controller.compute(q, np.zeros(robot.nv), np.zeros(3), 300.0)

@@ -37,7 +37,8 @@ def test_the_capture_law_flag_names_itself_in_the_summary(tmp_path, capsys):
 def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--momentum-capture", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "on huron, solver hqp, L_x and L_y by the capture-point laws with the angular momentum: recovered" in out
+    assert ("on huron, solver hqp, L_x and L_y by the capture-point laws with the angular momentum, forces pulled "
+            "to the last step's: recovered") in out
     metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
     assert metrics["steady_state_com_error_m"] < 1e-3
 

@@ -51,7 +51,7 @@ from tasks import (AngularMomentumTask, ComTask, ForceRegularizationTask, JointP
                    PlanarContact, PostureTask, TorqueLimits, WeldedFootLimits)
 from wbc import ModelState, Stack
 from wbc.balance import capture_point
-from wbc.errors import ParameterError
+from wbc.errors import ParameterError, StateError
 from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower, SlidingMode, VariablePower
 from wbc.filters import LowPass
 from wbc.controller import Controller, Measurement, StepInfo
@@ -236,9 +236,13 @@ class StandingGains:
         from 80 N takes over 5 s; with these, to 180 N, and 1.95 s (1.96 s with the y law too);
         uncapped, to 180 N as well, but the CoP reaches 0.159 m at 80 N (0.126 m capped). A margin
         of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge. Laterally (both laws) a 2 cm margin
-        fell at 80 N to the left; 0.5 cm fell at 100 N. See the README's tables."""
+        fell at 80 N to the left; 0.5 cm fell at 100 N. The forces are pulled to the last step's as
+        in :meth:`quiet` (without its corner minimum): at 80 and 100 N sideways the chattering index
+        drops from 0.94 and 0.52 to 0.17 and 0.19, and the sweep's worst up to 60 % of each
+        direction's robust maximum from 0.018 to 0.007. See the README's tables."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
-                   momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01)
+                   momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
+                   force_weight=1e-8, force_rate_weight=1e-4)
 
     @classmethod
     def quiet(cls) -> "StandingGains":
@@ -444,6 +448,8 @@ class StandingPushRecovery(Controller):
         g, s = self.gains, self.state
         c, dc = s.com, s.com_velocity
         height = c[2] - float(corners[:, 2].mean())  # above the soles' corners
+        if not height > 0:  # a falling robot whose feet went up (the run's fall check is every few steps)
+            raise StateError(f"the CoM is {height:.3f} m above the soles' corners: the capture laws need it above them")
         omega = math.sqrt(GRAVITY / height)
         xi = capture_point([c[0], c[1], height], dc, angular_momentum=s.momentum[3:], mass=s.mass)
         weight = fz if fz > 0 else s.mass * GRAVITY
