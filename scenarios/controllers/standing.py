@@ -238,7 +238,7 @@ class StandingGains:
         of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge. Laterally (both laws) a 2 cm margin
         fell at 80 N to the left; 0.5 cm fell at 100 N. The forces are pulled to the last step's as
         in :meth:`quiet` (without its corner minimum): at 80 and 100 N sideways the chattering index
-        drops from 0.94 and 0.52 to 0.17 and 0.19, and the sweep's worst up to 60 % of each
+        drops from 0.94 and 0.52 to 0.15 and 0.16 (4 s runs), and the sweep's worst up to 60 % of each
         direction's robust maximum from 0.018 to 0.007. See the README's tables."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
