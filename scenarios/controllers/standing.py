@@ -576,14 +576,13 @@ class StandingPushRecovery(Controller):
             self.roll.set_target({"Hx": rates[1]})
         elif g.lateral == "capture" and self.robot.floating_base:
             self.lateral_cop = self._capture(1, self.lateral, g.lateral_margin, corners)
-        cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
-        if 0 in rates:
+        if g.linear == "capture" and 0 not in rates:
+            self._capture(0, self.linear, g.sagittal_margin, corners)
+        com_acc = float(self.linear.com_acceleration(s)[0])
+        if 0 in rates:  # Ḣ_y is the law's: Eq. 41/42 and their filtered CoP are not used
             h_y = rates[0]
-            com_acc = float(self.linear.com_acceleration(s)[0])
         else:
-            if g.linear == "capture":
-                self._capture(0, self.linear, g.sagittal_margin, corners)
-            com_acc = float(self.linear.com_acceleration(s)[0])
+            cop_x = self.cop_filter(float(cop[0])) if self.approach == 2 else float(cop[0])
             h_y = self.angular_target(cop_x, fz_filtered, com_acc)
         self.angular.set_target({"Hy": h_y})
         solution = self.qp.solve(self.stack.build(s))
