@@ -37,6 +37,25 @@ def prune_subtree(urdf_text: str, joint: str) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+def replace_collision(urdf_text: str, link: str, size: tuple[float, float, float],
+                      center: tuple[float, float, float]) -> str:
+    """Give ``link`` one box collision of ``size`` centred at ``center`` (link frame).
+
+    Every collision the link had is removed; its visuals stay.
+    """
+    root = ET.fromstring(urdf_text)
+    found = [el for el in root.findall("link") if el.get("name") == link]
+    if not found:
+        raise UrdfError(root.get("name", "?"), f"no link {link!r} to give a box collision")
+    element = found[0]
+    for collision in element.findall("collision"):
+        element.remove(collision)
+    collision = ET.SubElement(element, "collision")
+    ET.SubElement(collision, "origin", xyz=" ".join(f"{v:.6g}" for v in center), rpy="0 0 0")
+    ET.SubElement(ET.SubElement(collision, "geometry"), "box", size=" ".join(f"{v:.6g}" for v in size))
+    return ET.tostring(root, encoding="unicode")
+
+
 def resolve_packages(urdf_text: str, package_dirs: dict[str, str]) -> str:
     """Replace ``package://NAME/`` prefixes by absolute directories."""
     for name, directory in package_dirs.items():

@@ -116,7 +116,7 @@ def push_outcome(scenario: Scenario, settle: float = 2.0) -> Callable[[float], s
 
 
 #: [m] the corners' height difference above which a sole counts as rocked (``sole_tilt_m``): 1 mm,
-#: 0.26° on HURON's 0.22 m sole (its flat soles read 0; Talos's 0.15 mm at rest, 0.4–0.9 mm at 40 N).
+#: 0.26° on HURON's 0.22 m sole (box soles read 0 when flat).
 ROCKING_TILT = 1e-3
 
 

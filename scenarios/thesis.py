@@ -68,7 +68,7 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
           "225 N forward, bent-knee HURON, the stepping issue's goal: falls after two steps (in single support "
           "the QP's CMP stays behind the stance ankle; README)"),
     _step("step-forward-200N-talos", "talos_legs", (_push(200),),
-          "200 N forward, Talos legs (standing alone falls at 109 N): one step (thesis Ch. 7)", duration=6.0),
+          "200 N forward, Talos legs (standing alone falls at 140 N): one step (thesis Ch. 7)", duration=6.0),
 ]}
 
 

@@ -45,10 +45,11 @@ def test_the_lateral_law_is_checked():
         StandingGains(lateral="sideways")
 
 
-def test_on_talos_a_forward_push_no_longer_sways_the_com_sideways():
+def test_on_talos_a_forward_push_does_not_sway_the_com_sideways():
+    """Issue 13's goal is < 5 mm; on Talos's former mesh soles the default swayed 3.9 mm."""
     push = (Push((80.0, 0.0, 0.0), 1.0, 0.1, height=0.1),)
     default = run(Scenario("fwd", robot="talos_legs", duration=3.0, pushes=push)).metrics
     capture = run(Scenario("fwd", robot="talos_legs", duration=3.0, pushes=push,
                            gains=StandingGains(lateral="capture"))).metrics
     assert not default["fell"] and not capture["fell"]
-    assert capture["com_peak_y_m"] < 2e-3 < default["com_peak_y_m"]  # 0.6 mm against 3.9 mm
+    assert default["com_peak_y_m"] < 1e-3 and capture["com_peak_y_m"] < 1e-3  # 0.4 and 0.0 mm

@@ -129,3 +129,16 @@ def test_stephens_defaults_to_his_locked_knees():
     locked = make_controller(Scenario("s", controller="stephens"), robots.load("huron"), 1e-3).gains
     assert locked.locked == ("knee",) and make_controller(Scenario("l", controller="lqr"), robots.load("huron"),
                                                           1e-3).gains.locked == ()
+
+
+def test_stephens_holds_its_ankle_torques_when_the_feet_carry_nothing():
+    """No normal force, no CoP to follow: the integral loop holds (it divided by zero once)."""
+    from scenarios.controllers import build_controller as make_controller
+
+    robot = robots.load("huron")
+    controller = make_controller(Scenario("s", controller="stephens"), robot, 1e-3)
+    q = robot.nominal_configuration()
+    before = controller.ankle_torque.copy()
+    with np.errstate(all="raise"):
+        tau, _ = controller.compute(q, np.zeros(robot.nv), np.array([np.nan, np.nan]), 0.0)
+    assert np.all(np.isfinite(tau)) and np.array_equal(controller.ankle_torque, before)

@@ -1,9 +1,9 @@
 """The README's Ch. 5 figures, regression-tested (issue 13, item 5): each within 10 % of what the
 README prints, so that a change that moves one by more fails here before the README lies. The
 runs are deterministic (pybullet and the solvers, on one machine); the 10 % is room for another
-machine's floating point, not for noise. One figure moves more than that between machines: Talos's
-80 N CoP peak, 0.093 m on one and 0.103 m on another (the same packages), because its CoPs chatter
-on the toe rows of the cones; it is tested against the middle of that range."""
+machine's floating point, not for noise. (Talos's 80 N CoP peak moved by 10 % between two machines
+while its soles were the ankle's collision mesh and its CoPs chattered on the cones' toe rows; with
+box soles it chatters no more.)"""
 
 import numpy as np
 import pytest
@@ -24,7 +24,12 @@ FIGURES = [
     ("thesis-two-60N", "huron", {"cop_peak_m": 0.086}),
     ("thesis-45N", "huron", {"cop_peak_m": 0.063}),
     ("thesis-75N", "huron", {"cop_peak_m": 0.104}),
-    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.098}),  # the README: 0.093 and 0.103 m
+    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.087, "recovery_time_s": 1.79, "leg_left_5_joint": 19.3,
+                                             "leg_left_4_joint": 25.5, "leg_left_3_joint": 3.4}),
+    ("thesis-80N-approach1", "talos_legs", {"cop_peak_m": 0.089, "recovery_time_s": 1.79}),
+    ("thesis-two-60N", "talos_legs", {"cop_peak_m": 0.072}),
+    ("thesis-45N", "talos_legs", {"cop_peak_m": 0.055}),
+    ("thesis-75N", "talos_legs", {"cop_peak_m": 0.083}),
 ]
 
 

@@ -8,6 +8,7 @@ import robots
 from robots import FootDescription, RobotDescription, SoleRectangle, load_robot
 from robots.huron import urdf as huron_urdf
 from robots.sagittal import THESIS_LINKS, links_from_3d, sagittal_robot
+from robots.urdf_tools import replace_collision
 
 
 def test_huron_mass_and_dofs(huron):
@@ -75,6 +76,22 @@ def test_talos_legs(talos):
     assert data.oMf[talos.frame_id("left_sole_link")].translation[2] == pytest.approx(0.0, abs=1e-9)
 
 
+def test_talos_soles_collide_as_the_rectangle_the_controller_is_given(talos):
+    """The ankle's warped collision mesh is replaced by a box whose underside is the sole rectangle
+    (robots/talos.py): its bottom corners in the sole frame are the rectangle's corners."""
+    geometry = pin.buildGeomFromUrdf(talos.model, talos.description.urdf, pin.COLLISION)
+    data = talos.model.createData()
+    pin.framesForwardKinematics(talos.model, data, talos.nominal_configuration())
+    for side, foot in talos.description.feet.items():
+        (box,) = [g for g in geometry.geometryObjects if talos.model.frames[g.parentFrame].name == foot.ft_frame]
+        half = box.geometry.halfSide
+        bottom = [box.placement.act(np.array([sx * half[0], sy * half[1], -half[2]])) for sx, sy in
+                  ((1, 1), (1, -1), (-1, -1), (-1, 1))]
+        sole_in_ankle = data.oMf[talos.frame_id(foot.ft_frame)].actInv(data.oMf[talos.frame_id(foot.sole_frame)])
+        corners = np.array([sole_in_ankle.actInv(c) for c in bottom])
+        np.testing.assert_allclose(corners, foot.sole.corners(), atol=1e-9, err_msg=side)
+
+
 def _sagittal_to_3d(huron, theta):
     """3D configuration with both feet at their nominal placement and both legs at sagittal angles."""
     model = huron.model
@@ -136,6 +153,8 @@ def test_bad_urdf_raises_urdf_error(tmp_path):
         load_robot(desc)
     with pytest.raises(robots.UrdfError, match="file not found"):
         load_robot(RobotDescription("x", str(tmp_path / "missing.urdf"), feet={}))
+    with pytest.raises(robots.UrdfError, match="no link 'foot'"):
+        replace_collision("<robot name='x'><link name='a'/></robot>", "foot", (0.2, 0.1, 0.03), (0.0, 0.0, 0.0))
 
 
 def test_missing_frame_and_unknown_robot(huron):

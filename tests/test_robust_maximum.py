@@ -57,7 +57,8 @@ def test_the_ends_and_the_arguments():
 
 def test_a_tilted_sole_is_a_rock_even_with_the_contact_cop_off_the_edge():
     """``sole_tilt_m``: the height spread of a grounded sole's corners; above 1 mm the run rocked
-    (Talos's rounded mesh soles lift their heels with the contact CoP short of the edge)."""
+    (a far foot rolling on its side edge, or a heel lifting on a rounded sole, with the contact CoP
+    short of the front and back edges)."""
     t = np.arange(0.0, 1.0, 0.001)
     corners = np.zeros((t.size, 2, 4, 3))
     corners[600:700, 0, 2:, 2] = 0.004  # the left heel corners 4 mm up for 0.1 s

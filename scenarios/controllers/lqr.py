@@ -6,7 +6,7 @@ Both act on the linear model of :func:`wbc.linearization.linearize_standing`
 hand-tuned gain matrices for its 3-link model; here the gains are computed by
 Riccati for the robot at hand from joint-space weights (Bryson's rule by
 default: 0.05 rad, 0.5 rad/s and 10 N m as the acceptable deviations; 20 N m
-made Talos oscillate on its soles in pybullet).
+made Talos oscillate on its former mesh soles in pybullet).
 
 Joint-space LQR (thesis Sec. 5.3, item 4): τ = τ_eq − B_r⁺ K x, x the free
 motion's coordinates and velocities. Nothing bounds the CoP: the point of the
@@ -124,8 +124,9 @@ class JointSpaceLQR(Controller):
         force[:2] = -s.mass * (g.com_kp * (s.com - self.com_reference) + g.com_kd * s.com_velocity)[:2]
         u += (s.J_com @ self.model.N).T @ force
         tau = self.model.tau_eq + self.torque_map @ u
-        p = float(cop[0])
-        desired = np.clip(p - (tau[self.ankles].sum() - self.ankle_torque.sum()) / fz, *self.cop_range)
-        self.ankle_torque += self.dt * g.cop_gain * fz * (p - desired) / len(self.ankles)
+        if fz > 0.0:  # with no normal force there is no CoP to follow: the integral holds
+            p = float(cop[0])
+            desired = np.clip(p - (tau[self.ankles].sum() - self.ankle_torque.sum()) / fz, *self.cop_range)
+            self.ankle_torque += self.dt * g.cop_gain * fz * (p - desired) / len(self.ankles)
         tau[self.ankles] = self.ankle_torque
         return tau, self._info(force[0], fz)

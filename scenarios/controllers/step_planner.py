@@ -13,7 +13,8 @@ logged. The Bezier path ends at the midpoint of the placement and the stance
 sole, as the thesis's Sec. 7.1.2.2. A departure: the thesis's placement and
 the instantaneous capture point both ignore that the CoM keeps diverging over
 the stance sole until touchdown; with either, Talos legs fell at 150 and 200 N
-forward in pybullet, where the predicted capture point stands.
+forward in pybullet, where the predicted capture point stood (measured on Talos's
+former mesh soles).
 
 The swing foot is the one on the side the CoM moves to (a push to the left
 steps the left foot); for a push mostly forward or backward, the less loaded
@@ -51,7 +52,7 @@ class PlannerGains:
     share of the centroidal angular momentum counted in the capture point
     (:func:`wbc.balance.capture_point`; 0, the default, is Eq. 61's; 1 counts all of it as a velocity
     the step must take out): measured on both robots, 6 s runs at 25 N steps (README), it left
-    bent-knee HURON's forward survival at 125–200 N and cost Talos legs 200 and 250 N, so it is
+    bent-knee HURON's forward survival at 125–200 N and cost Talos legs 225 N, so it is
     offered, not the default. ``max_step`` is
     0.45 m where it was 0.35 m: at 200 N forward HURON's capture point at touchdown was past the
     shorter step's reach (one-step bounds in the README)."""
