@@ -422,7 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--seed", type=int, default=0, help="the pushes' seed")
     soak.add_argument("--fraction", type=float, default=0.7,
                       help="the pushes' largest magnitude, as a fraction of the standing maximum in their direction")
-    soak.add_argument("--robot", default="huron", help="a robot whose standing maxima are measured (huron)")
+    soak.add_argument("--robot", default="huron", help="a robot whose standing maxima are measured (huron, talos_legs)")
     _standing_flags(soak)
     soak.add_argument("--out", default="out", help="output directory")
     soak.set_defaults(func=_soak)

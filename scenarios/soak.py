@@ -21,11 +21,13 @@ from wbc.sim import Push
 
 from .scenario import RunResult, Scenario, run
 
-#: The largest push (0.1 s, 0.1 m above the hip) that HURON's standing controller (approach 2,
-#: hqp) survives together with every smaller one on a 10 N grid from 20 N, per push direction
-#: [deg from +x, towards +y]; measured with ``wbc sweep --directions 8 --forces 20:160:10`` on
-#: 2026-12-15, the soles friction-anchored (the next 10 N fell).
-STANDING_MAX_N = {"huron": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140}}
+#: The largest push (0.1 s, 0.1 m above the hip) that the standing controller (approach 2, hqp)
+#: survives together with every smaller one, per push direction [deg from +x, towards +y]. HURON:
+#: on a 10 N grid from 20 N, ``wbc sweep --directions 8 --forces 20:160:10`` on 2026-12-15, the
+#: soles friction-anchored (the next 10 N fell). Talos legs: on a 20 N grid, ``wbc sweep --robots
+#: talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell).
+STANDING_MAX_N = {"huron": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140},
+                  "talos_legs": {0: 120, 45: 180, 90: 240, 135: 200, 180: 140, 225: 200, 270: 240, 315: 180}}
 
 RECOVERED_M = 2e-3  # the CoM back within this of its reference [m]
 

@@ -23,8 +23,8 @@ def test_the_pushes_are_seeded_and_below_the_fraction_of_the_maximum_in_their_di
         assert 0.3 * standing_max("huron", angle) - 1e-9 <= np.linalg.norm(push.force) <= 0.7 * standing_max("huron", angle)
     assert standing_max("huron", math.radians(22.5)) == pytest.approx(0.5 * (STANDING_MAX_N["huron"][0] + STANDING_MAX_N["huron"][45]))
     assert standing_max("huron", math.radians(-45.0)) == STANDING_MAX_N["huron"][315]
-    with pytest.raises(ParameterError, match="no standing maxima measured for 'talos_legs'"):
-        soak_scenario(60.0, robot="talos_legs")
+    with pytest.raises(ParameterError, match="no standing maxima measured for 'huron_bent'"):
+        soak_scenario(60.0, robot="huron_bent")
     with pytest.raises(ParameterError, match="fraction"):
         soak_scenario(60.0, fraction=1.5)
 
