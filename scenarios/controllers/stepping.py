@@ -4,9 +4,8 @@ references, and the QP of Eq. 65–71 over contacts that come and go.
 Status (6 s runs, 25 N apart; the README's table has the sweep and the capturability bound beside
 it): on bent-knee HURON it steps and stands at 125–200 N forward (standing alone falls at 138 N)
 and 75–100 N backward (77 N), but not at 225 N forward, the issue's goal; on Talos legs at
-125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid every push stands up
-to 181.25 N forward and 118.75 N backward on HURON, and up to 260.25 N forward on Talos legs (2 N
-at the edge). What stops HURON: in single support the
+125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid (2 N at the edge) every push
+stands up to 202 N forward and 93.5 N backward on HURON, and up to 260.25 N forward on Talos legs. What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
