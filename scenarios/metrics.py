@@ -26,7 +26,8 @@ along y, with the suffix ``_y``):
 * ``cop_at_edge_s``: time the CoP from pybullet's contact points spends within
   2 mm of the soles' front or back edge (heels or toes lifting: the feet rock).
 * ``sole_tilt_m``: the largest height difference between the corners of a sole the simulator
-  has on the ground (the corners placed by the measured configuration, as the controller sees it): a sole rolling onto an edge or a toe (the box soles of HURON and Talos read 0 when flat).
+  has on the ground (the corners placed by the measured configuration, as the controller sees
+  it): a sole rolling onto an edge or a toe (the box soles of HURON and Talos read 0 when flat).
   It sees what ``cop_at_edge_s`` does not: a far foot rolling on its side edge, or a rounded
   sole lifting its heel with the contact CoP short of the edge (Talos's former mesh soles: 35 mm
   at 80 N, the CoP 4 mm short). None without the soles' corners in the log (the planar model).

@@ -4,8 +4,9 @@ references, and the QP of Eq. 65–71 over contacts that come and go.
 Status (6 s runs, 25 N apart; the README's table has the sweep and the capturability bound beside
 it): on bent-knee HURON it steps and stands at 125–200 N forward (standing alone falls at 138 N)
 and 75–100 N backward (77 N), but not at 225 N forward, the issue's goal; on Talos legs at
-125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid (2 N at the edge) every push
-stands up to 202 N forward and 93.5 N backward on HURON, and up to 260.25 N forward on Talos legs. What stops HURON: in single support the
+125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid (2 N at the edge)
+every push stands up to 202 N forward and 93.5 N backward on HURON, and up to 260.25 N forward on
+Talos legs. What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
@@ -119,8 +120,8 @@ class SteppingGains:
     (:meth:`SteppingStack.follow_capture_point`). A departure from Eq. 66–67's PD on a Bezier
     path: that PD asked for CoPs outside the single stance sole, and the QP then met the other
     tasks with large angular momentum rates that tipped the trunk. ``"bezier"`` is the thesis's
-    path (Talos legs fell with it at 150 N forward, on its former mesh soles); ``"hold"`` keeps the reference at the CoM's
-    lift-off position in single support. After touchdown both follow a Bezier path to the new
+    path (Talos legs fell with it at 150 N forward, on its former mesh soles); ``"hold"`` keeps the
+    reference at the CoM's lift-off position in single support. After touchdown both follow a Bezier path to the new
     support's middle over ``step_duration``.
     ``step_check``: when Eq. 63–64's CoP asks for a step, take it only if the capture point is
     outside the support already or the step captures the linear inverted pendulum
