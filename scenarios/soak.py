@@ -2,7 +2,7 @@
 
 Pushes of 0.1 s at 0.1 m above the hip, every 3–5 s (seeded), in random horizontal directions,
 their magnitudes uniform between 30 % and ``fraction`` (70 % by default) of the robust standing
-maximum in that direction (:data:`STANDING_MAX_N`, interpolated in angle). :func:`soak_report`
+maximum in that direction of the controller soaked (:data:`STANDING_MAX_N`, interpolated in angle). :func:`soak_report`
 says whether the robot stayed up, how long the CoM took to come back within 2 mm of its
 reference after each push (and whether it did before the next one), how far the soles crept
 over the run, and the memory: the log streams to memory-mapped files (:mod:`.run_log`), and the
@@ -21,23 +21,35 @@ from wbc.sim import Push
 
 from .scenario import RunResult, Scenario, run
 
-#: The largest push (0.1 s, 0.1 m above the hip) that the standing controller (approach 2, hqp)
-#: survives together with every smaller one, per push direction [deg from +x, towards +y]. HURON:
+#: The largest push (0.1 s, 0.1 m above the hip) that a standing controller (the sweep's names:
+#: approach 2, the capture law, the capture laws with the angular momentum) survives together with
+#: every smaller one, per robot and push direction [deg from +x, towards +y]. HURON's approach 2:
 #: on a 10 N grid from 20 N, ``wbc sweep --directions 8 --forces 20:160:10`` on 2026-12-15, the
-#: soles friction-anchored (the next 10 N fell). Talos legs: on a 20 N grid, ``wbc sweep --robots
+#: soles friction-anchored (the next 10 N fell); the others on a 20 N grid, HURON's from the
+#: README's sweep of 2026-12-18 (``--forces 20:240:20``), Talos's from ``wbc sweep --robots
 #: talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell).
-STANDING_MAX_N = {"huron": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140},
-                  "talos_legs": {0: 120, 45: 180, 90: 240, 135: 200, 180: 140, 225: 200, 270: 240, 315: 180}}
+STANDING_MAX_N = {
+    "huron": {"approach2": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140},
+              "capture": {0: 160, 45: 140, 90: 100, 135: 60, 180: 40, 225: 60, 270: 100, 315: 140},
+              "momentum-capture": {0: 180, 45: 120, 90: 100, 135: 60, 180: 40, 225: 60, 270: 100, 315: 140}},
+    "talos_legs": {"approach2": {0: 120, 45: 180, 90: 240, 135: 200, 180: 140, 225: 200, 270: 240, 315: 180},
+                   "capture": {0: 120, 45: 180, 90: 240, 135: 240, 180: 160, 225: 240, 270: 260, 315: 180},
+                   "momentum-capture": {0: 120, 45: 180, 90: 220, 135: 260, 180: 180, 225: 240, 270: 220,
+                                        315: 180}},
+}
 
 RECOVERED_M = 2e-3  # the CoM back within this of its reference [m]
 
 
-def standing_max(robot: str, angle: float) -> float:
-    """The robust standing maximum [N] in a push direction [rad], linear in angle between the
-    measured directions."""
+def standing_max(robot: str, angle: float, controller: str = "approach2") -> float:
+    """The robust standing maximum [N] of ``controller`` in a push direction [rad], linear in angle
+    between the measured directions."""
     if robot not in STANDING_MAX_N:
         raise ParameterError(f"no standing maxima measured for {robot!r}; soak knows {sorted(STANDING_MAX_N)}")
-    table = STANDING_MAX_N[robot]
+    if controller not in STANDING_MAX_N[robot]:
+        raise ParameterError(f"no standing maxima measured for {controller!r} on {robot}; soak knows "
+                             f"{sorted(STANDING_MAX_N[robot])}")
+    table = STANDING_MAX_N[robot][controller]
     angles = sorted(table)
     degrees = math.degrees(angle) % 360.0
     ring = angles + [angles[0] + 360.0]
@@ -46,8 +58,9 @@ def standing_max(robot: str, angle: float) -> float:
 
 
 def soak_scenario(duration: float = 60.0, seed: int = 0, fraction: float = 0.7, robot: str = "huron",
-                  gap: tuple[float, float] = (3.0, 5.0)) -> Scenario:
-    """The random pushes of the module docstring, the first at 2 s, none in the last 2 s."""
+                  gap: tuple[float, float] = (3.0, 5.0), maxima: str = "approach2") -> Scenario:
+    """The random pushes of the module docstring, the first at 2 s, none in the last 2 s, scaled by the
+    standing maxima of the controller ``maxima`` (the scenario's controller is left to the caller)."""
     if not (0.3 < fraction <= 1.0):
         raise ParameterError(f"fraction must be in (0.3, 1], got {fraction!r}")
     if not (duration > 4.0):
@@ -56,11 +69,12 @@ def soak_scenario(duration: float = 60.0, seed: int = 0, fraction: float = 0.7, 
     pushes, start = [], 2.0
     while start + 2.0 < duration:
         angle = rng.uniform(0.0, 2.0 * math.pi)
-        magnitude = rng.uniform(0.3, fraction) * standing_max(robot, angle)
+        magnitude = rng.uniform(0.3, fraction) * standing_max(robot, angle, maxima)
         pushes.append(Push((magnitude * math.cos(angle), magnitude * math.sin(angle), 0.0), start, 0.1, height=0.1))
         start += rng.uniform(*gap)
     return Scenario("soak", robot=robot, pushes=tuple(pushes), duration=duration,
-                    description=f"{len(pushes)} random pushes below {fraction:.0%} of the standing maximum, seed {seed}")
+                    description=f"{len(pushes)} random pushes below {fraction:.0%} of {maxima}'s standing maximum, "
+                                f"seed {seed}")
 
 
 def _own_memory() -> int:

@@ -21,8 +21,18 @@ def test_the_pushes_are_seeded_and_below_the_fraction_of_the_maximum_in_their_di
     for push in a.pushes:
         angle = math.atan2(push.force[1], push.force[0])
         assert 0.3 * standing_max("huron", angle) - 1e-9 <= np.linalg.norm(push.force) <= 0.7 * standing_max("huron", angle)
-    assert standing_max("huron", math.radians(22.5)) == pytest.approx(0.5 * (STANDING_MAX_N["huron"][0] + STANDING_MAX_N["huron"][45]))
-    assert standing_max("huron", math.radians(-45.0)) == STANDING_MAX_N["huron"][315]
+    table = STANDING_MAX_N["huron"]["approach2"]
+    assert standing_max("huron", math.radians(22.5)) == pytest.approx(0.5 * (table[0] + table[45]))
+    assert standing_max("huron", math.radians(-45.0)) == table[315]
+    # the soaked controller's own maxima scale its pushes: the capture laws with the angular momentum
+    # stand more forward and less backward than approach 2
+    own = soak_scenario(60.0, seed=3, maxima="momentum-capture")
+    assert own.pushes != a.pushes and "momentum-capture's standing maximum" in own.description
+    for push in own.pushes:
+        angle = math.atan2(push.force[1], push.force[0])
+        assert np.linalg.norm(push.force) <= 0.7 * standing_max("huron", angle, "momentum-capture") + 1e-9
+    with pytest.raises(ParameterError, match="no standing maxima measured for 'quiet' on huron"):
+        standing_max("huron", 0.0, "quiet")
     with pytest.raises(ParameterError, match="no standing maxima measured for 'huron_bent'"):
         soak_scenario(60.0, robot="huron_bent")
     with pytest.raises(ParameterError, match="fraction"):
