@@ -49,12 +49,13 @@ def _demo(args) -> int:
 
 def _soak(args) -> int:
     from .outputs import run_folder
-    from .soak import RECOVERED_M, run_soak, soak_report, soak_scenario
+    from .soak import RECOVERED_M, STANDING_MAX_N, run_soak, soak_report, soak_scenario
 
     # the pushes scale with the soaked controller's own maxima where they are measured (one preset)
     presets = [name for name, wanted in (("capture", args.capture_law), ("momentum-capture", args.momentum_capture),
                                          ("quiet", args.quiet_feet)) if wanted]
-    maxima = presets[0] if len(presets) == 1 and presets[0] != "quiet" else "approach2"
+    measured = STANDING_MAX_N.get(args.robot, {})
+    maxima = presets[0] if len(presets) == 1 and presets[0] in measured else "approach2"
     scenario = _with_presets(soak_scenario(args.duration, args.seed, args.fraction, args.robot, maxima=maxima), args)
     folder = run_folder(args.out, scenario.name, scenario.robot)
     print(f"soak on {scenario.robot}, {scenario.label()}: {scenario.description}, {args.duration:.0f} s; log streamed to "
