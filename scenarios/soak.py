@@ -26,7 +26,7 @@ from .scenario import RunResult, Scenario, run
 #: every smaller one, per robot and push direction [deg from +x, towards +y]. HURON's approach 2:
 #: on a 10 N grid from 20 N, ``wbc sweep --directions 8 --forces 20:160:10`` on 2026-12-15, the
 #: soles friction-anchored (the next 10 N fell); the others on a 20 N grid, HURON's from the
-#: README's sweep of 2026-12-18 (``--forces 20:240:20``), Talos's from ``wbc sweep --robots
+#: sweep of 2026-12-18 in docs/standing.md (``--forces 20:240:20``), Talos's from ``wbc sweep --robots
 #: talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell).
 STANDING_MAX_N = {
     "huron": {"approach2": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140},

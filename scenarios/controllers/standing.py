@@ -239,7 +239,7 @@ class StandingGains:
         fell at 80 N to the left; 0.5 cm fell at 100 N. The forces are pulled to the last step's as
         in :meth:`quiet` (without its corner minimum): at 80 and 100 N sideways the chattering index
         drops from 0.94 and 0.52 to 0.15 and 0.16 (4 s runs), and the sweep's worst up to 60 % of each
-        direction's robust maximum from 0.018 to 0.007. See the README's tables."""
+        direction's robust maximum from 0.018 to 0.007. See docs/standing.md's tables."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
                    force_weight=1e-8, force_rate_weight=1e-4)
@@ -255,7 +255,7 @@ class StandingGains:
         one step to the next (chattering index 0.25–0.32 at 40–60 N to the left on HURON; 0.019
         with these). The price: corners loaded evenly keep the CoP within 1.4 cm behind HURON's
         ankle (its heel is 5 cm behind it): pushed backward it topples from 25 N, where approach 2
-        survives 60 N with its heels lifting; see the README's tables."""
+        survives 60 N with its heels lifting; see docs/standing.md's tables."""
         return cls(force_weight=1e-8, force_rate_weight=1e-4, min_corner_load=0.04)
 
     @classmethod
