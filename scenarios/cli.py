@@ -52,8 +52,7 @@ def _soak(args) -> int:
     from .soak import RECOVERED_M, STANDING_MAX_N, run_soak, soak_report, soak_scenario
 
     # the pushes scale with the soaked controller's own maxima where they are measured (one preset)
-    presets = [name for name, wanted in (("capture", args.capture_law), ("momentum-capture", args.momentum_capture),
-                                         ("quiet", args.quiet_feet)) if wanted]
+    presets = [name for name, _ in _presets_asked(args)]
     measured = STANDING_MAX_N.get(args.robot, {})
     maxima = presets[0] if len(presets) == 1 and presets[0] in measured else "approach2"
     scenario = _with_presets(soak_scenario(args.duration, args.seed, args.fraction, args.robot, maxima=maxima), args)
@@ -275,6 +274,17 @@ def _faults(args):
     return Faults(**given) if given else None
 
 
+def _presets_asked(args):
+    """The standing presets the flags of :func:`_standing_flags` ask for, as (the sweep's controller
+    name, the preset's gains)."""
+    from .controllers import StandingGains
+
+    flags = ((args.capture_law, "capture", StandingGains.capture),
+             (args.momentum_capture, "momentum-capture", StandingGains.momentum_capture),
+             (args.quiet_feet, "quiet", StandingGains.quiet))
+    return [(name, preset()) for wanted, name, preset in flags if wanted]
+
+
 def _with_presets(scenario, args):
     """The scenario with the standing presets its flags ask for (:func:`_standing_flags`): each takes
     the fields its preset sets apart from the defaults, so that they combine."""
@@ -283,13 +293,10 @@ def _with_presets(scenario, args):
     from .controllers import StandingGains
 
     default = StandingGains()
-    for wanted, preset in ((args.capture_law, StandingGains.capture()),
-                           (args.momentum_capture, StandingGains.momentum_capture()),
-                           (args.quiet_feet, StandingGains.quiet())):
-        if wanted:
-            changes = {f.name: getattr(preset, f.name) for f in fields(preset)
-                       if getattr(preset, f.name) != getattr(default, f.name)}
-            scenario = _with_standing(scenario, **changes)
+    for _, preset in _presets_asked(args):
+        changes = {f.name: getattr(preset, f.name) for f in fields(preset)
+                   if getattr(preset, f.name) != getattr(default, f.name)}
+        scenario = _with_standing(scenario, **changes)
     return scenario
 
 

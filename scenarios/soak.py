@@ -2,8 +2,8 @@
 
 Pushes of 0.1 s at 0.1 m above the hip, every 3–5 s (seeded), in random horizontal directions,
 their magnitudes uniform between 30 % and ``fraction`` (70 % by default) of the robust standing
-maximum in that direction of the controller soaked (:data:`STANDING_MAX_N`, interpolated in angle). :func:`soak_report`
-says whether the robot stayed up, how long the CoM took to come back within 2 mm of its
+maximum in that direction of the controller soaked (:data:`STANDING_MAX_N`, interpolated in
+angle). :func:`soak_report` says whether the robot stayed up, how long the CoM took to come back within 2 mm of its
 reference after each push (and whether it did before the next one), how far the soles crept
 over the run, and the memory: the log streams to memory-mapped files (:mod:`.run_log`), and the
 process's own resident memory, sampled along the run, must stay flat.
@@ -26,8 +26,8 @@ from .scenario import RunResult, Scenario, run
 #: every smaller one, per robot and push direction [deg from +x, towards +y]. HURON's approach 2:
 #: on a 10 N grid from 20 N, ``wbc sweep --directions 8 --forces 20:160:10`` on 2026-12-15, the
 #: soles friction-anchored (the next 10 N fell); the others on a 20 N grid, HURON's from the
-#: sweep of 2026-12-18 in docs/standing.md (``--forces 20:240:20``), Talos's from ``wbc sweep --robots
-#: talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell).
+#: sweep of 2026-12-18 in docs/standing.md (``--forces 20:240:20``), Talos's from ``wbc sweep
+#: --robots talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell).
 STANDING_MAX_N = {
     "huron": {"approach2": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140},
               "capture": {0: 160, 45: 140, 90: 100, 135: 60, 180: 40, 225: 60, 270: 100, 315: 140},

@@ -53,7 +53,8 @@ def test_quiet_standing_holds_the_com_to_a_fraction_of_a_millimetre_and_the_sole
     assert m["com_excursion_m"] < 0.5e-3 and m["chattering_index"] < 0.05
 
 
-@pytest.mark.parametrize("force", [(80.0, 0.0), (0.0, 60.0), (0.0, -80.0)], ids=["80N-forward", "60N-left", "80N-right"])
+@pytest.mark.parametrize("force", [(80.0, 0.0), (0.0, 60.0), (0.0, -80.0)],
+                         ids=["80N-forward", "60N-left", "80N-right"])
 def test_talos_keeps_its_soles_flat_and_its_torques_quiet(force):
     """The quality issue's goal on Talos legs with the default controller, on its box soles (README:
     chattering 0.0048 / 0.0087 / 0.0086, no sole tilted; on the mesh soles 0.41 at 80 N forward)."""
