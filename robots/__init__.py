@@ -26,6 +26,16 @@ _LOADERS: dict[str, Callable[..., Robot]] = {
 }
 
 
+_PLANAR = {"huron_sagittal"}
+
+
+def floating_base(name: str) -> bool:
+    """Whether the known robot ``name`` has a free-flyer base (all but the thesis's planar model)."""
+    if name not in _LOADERS:
+        raise RobotDescriptionError(f"unknown robot {name!r}; known robots: {', '.join(available())}")
+    return name not in _PLANAR
+
+
 def available() -> list[str]:
     """Names accepted by :func:`load`."""
     return sorted(_LOADERS)
@@ -39,6 +49,6 @@ def load(name: str, with_geometry: bool = False, **options) -> Robot:
 
 
 __all__ = [
-    "FootDescription", "Robot", "RobotDescription", "SoleRectangle", "load_robot", "load", "available",
+    "FootDescription", "Robot", "RobotDescription", "SoleRectangle", "load_robot", "load", "available", "floating_base",
     "FrameNotFoundError", "RobotDescriptionError", "UrdfError", "WbcError",
 ]

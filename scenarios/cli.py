@@ -51,8 +51,9 @@ def _soak(args) -> int:
     from .outputs import run_folder
     from .soak import RECOVERED_M, STANDING_MAX_N, run_soak, soak_report, soak_scenario
 
-    # the pushes scale with the soaked controller's own maxima where they are measured (one preset)
-    presets = [name for name, _ in _presets_asked(args)]
+    # the pushes scale with the soaked controller's own maxima where they are measured (the default's, or
+    # one preset's), else with the thesis's
+    presets = [name for name, _ in _presets_asked(args)] or ["momentum-capture"]
     measured = STANDING_MAX_N.get(args.robot, {})
     maxima = presets[0] if len(presets) == 1 and presets[0] in measured else "approach2"
     scenario = _with_presets(soak_scenario(args.duration, args.seed, args.fraction, args.robot, maxima=maxima), args)
@@ -279,29 +280,38 @@ def _presets_asked(args):
     name, the preset's gains)."""
     from .controllers import StandingGains
 
-    flags = ((args.capture_law, "capture", StandingGains.capture),
+    flags = ((args.thesis_gains, "approach2", StandingGains),
+             (args.capture_law, "capture", StandingGains.capture),
              (args.momentum_capture, "momentum-capture", StandingGains.momentum_capture),
              (args.quiet_feet, "quiet", StandingGains.quiet))
     return [(name, preset()) for wanted, name, preset in flags if wanted]
 
 
 def _with_presets(scenario, args):
-    """The scenario with the standing presets its flags ask for (:func:`_standing_flags`): each takes
-    the fields its preset sets apart from the defaults, so that they combine."""
+    """The scenario with the standing presets its flags ask for (:func:`_standing_flags`). Each preset is
+    the fields it sets apart from the thesis's Table 3, so that they combine; they apply to the
+    scenario's own gains, or to Table 3 where the scenario has the default's (``gains`` None)."""
     from dataclasses import fields
 
     from .controllers import StandingGains
 
-    default = StandingGains()
-    for _, preset in _presets_asked(args):
+    presets = _presets_asked(args)
+    thesis = StandingGains()
+    if presets and scenario.gains is None:
+        scenario = scenario.with_options(gains=thesis)
+    for _, preset in presets:
         changes = {f.name: getattr(preset, f.name) for f in fields(preset)
-                   if getattr(preset, f.name) != getattr(default, f.name)}
+                   if getattr(preset, f.name) != getattr(thesis, f.name)}
         scenario = _with_standing(scenario, **changes)
     return scenario
 
 
 def _standing_flags(parser) -> None:
     """The standing controller's presets, for ``run``, ``maxpush`` and ``soak`` (:func:`_with_presets`)."""
+    parser.add_argument("--thesis-gains", action="store_true",
+                     help="the thesis's Table 3 standing controller (StandingGains(): the sliding mode on L_x, Eq. 21-22) "
+                          "where the scenario has the default, StandingGains.momentum_capture(); the thesis-* "
+                          "scenarios have it already")
     parser.add_argument("--capture-law", action="store_true",
                      help="the standing controller's L_x from the capture point instead of the thesis's sliding "
                           "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "
@@ -310,7 +320,7 @@ def _standing_flags(parser) -> None:
                      help="the capture-point law with the angular momentum counted and the CoP kept for the "
                           "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
                           "where --capture-law rocks from 150 N; chattering under 0.02 in every direction up to 60 %% of "
-                          "its robust maximum there)")
+                          "its robust maximum there; the default of every scenario but the thesis-* ones)")
     parser.add_argument("--quiet-feet", action="store_true",
                      help="the standing controller's soles kept loaded at every corner and their forces kept from "
                           "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
@@ -325,7 +335,7 @@ def _with_standing(scenario, **changes):
     from .controllers import SteppingGains
 
     stepping = scenario.stepping or SteppingGains()
-    return scenario.with_options(gains=replace(scenario.gains, **changes),
+    return scenario.with_options(gains=replace(scenario.standing_gains, **changes),
                                  stepping=replace(stepping, standing=replace(stepping.standing, **changes)))
 
 
@@ -415,7 +425,9 @@ def build_parser() -> argparse.ArgumentParser:
     maxpush.set_defaults(func=_maxpush)
     sweep = sub.add_parser("sweep", help="push-survival sweep: controllers x robots x directions x forces x faults, "
                                           "on dask (scenarios/sweep.py)")
-    sweep.add_argument("--controllers", default="approach2", help="comma-separated, of scenarios.sweep.CONTROLLERS")
+    sweep.add_argument("--controllers", default="momentum-capture",
+                       help="comma-separated, of scenarios.sweep.CONTROLLERS (momentum-capture: the default standing "
+                            "controller; approach2: the thesis's)")
     sweep.add_argument("--robots", default="huron")
     sweep.add_argument("--directions", default="16",
                        help="a count of evenly spaced directions (16), or angles with a point or a comma (90.0; 0,90) [deg]")

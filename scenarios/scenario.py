@@ -35,8 +35,9 @@ class Scenario:
     """Everything a run needs. ``robot`` is a name known to :func:`robots.load` or a user's own
     :class:`~robots.RobotDescription` (its URDF, sole frames and rectangles, nominal posture);
     ``controller`` a name of the registry (:data:`~scenarios.controllers.CONTROLLERS`):
-    the thesis's momentum controller (``approach``, ``solver`` and ``gains`` apply
-    to it), a Sec. 5.3 comparison, the joint-space LQR or Stephens's integral CoP
+    the momentum controller (``approach``, ``solver`` and ``gains`` apply to it; ``gains`` None is
+    :attr:`standing_gains`, the project's default: :meth:`StandingGains.momentum_capture`, and the thesis's
+    Table 3, ``StandingGains()``, on the planar model, which has no capture law), a Sec. 5.3 comparison, the joint-space LQR or Stephens's integral CoP
     control (``lqr_gains``; None gives :class:`LqrGains` for the LQR and
     :meth:`LqrGains.stephens` for Stephens), or a user's own.
     ``control_period`` [s] is a multiple of the 1 ms simulation step: the controller
@@ -50,7 +51,7 @@ class Scenario:
     pushes: tuple[Push, ...] = ()
     duration: float = 4.0
     ft_noise: tuple[float, float] = (0.0, 0.0)
-    gains: StandingGains = field(default_factory=StandingGains)
+    gains: StandingGains | None = None
     mu: float = 0.9
     control_period: float = 1e-3
     lqr_gains: LqrGains | None = None
@@ -97,6 +98,19 @@ class Scenario:
         object.__setattr__(self, "ft_noise", (float(noise[0]), float(noise[1])))
         if not isinstance(self.faults, Faults):
             raise ParameterError(f"faults must be a Faults, got {self.faults!r}")
+        if self.gains is not None and not isinstance(self.gains, StandingGains):
+            raise ParameterError(f"gains must be a StandingGains or None (the default), got {self.gains!r}")
+
+    @property
+    def standing_gains(self) -> StandingGains:
+        """The momentum controller's gains: ``gains``, or the default for the robot. The default is
+        :meth:`StandingGains.momentum_capture`, the strongest standing controller with the feet flat and
+        the quietest in the 16-direction sweeps (docs/standing.md); the thesis's Table 3 (``StandingGains()``)
+        on the planar model, whose controller has no capture law."""
+        if self.gains is not None:
+            return self.gains
+        planar = isinstance(self.robot, str) and not robots.floating_base(self.robot)
+        return StandingGains() if planar else StandingGains.momentum_capture()
 
     def control_steps(self, dt: float) -> int:
         """Simulation steps per control period."""

@@ -41,7 +41,7 @@ STANDING_MAX_N = {
 RECOVERED_M = 2e-3  # the CoM back within this of its reference [m]
 
 
-def standing_max(robot: str, angle: float, controller: str = "approach2") -> float:
+def standing_max(robot: str, angle: float, controller: str = "momentum-capture") -> float:
     """The robust standing maximum [N] of ``controller`` in a push direction [rad], linear in angle
     between the measured directions."""
     if robot not in STANDING_MAX_N:
@@ -58,9 +58,10 @@ def standing_max(robot: str, angle: float, controller: str = "approach2") -> flo
 
 
 def soak_scenario(duration: float = 60.0, seed: int = 0, fraction: float = 0.7, robot: str = "huron",
-                  gap: tuple[float, float] = (3.0, 5.0), maxima: str = "approach2") -> Scenario:
+                  gap: tuple[float, float] = (3.0, 5.0), maxima: str = "momentum-capture") -> Scenario:
     """The random pushes of the module docstring, the first at 2 s, none in the last 2 s, scaled by the
-    standing maxima of the controller ``maxima`` (the scenario's controller is left to the caller)."""
+    standing maxima of the controller ``maxima`` (by default the default's, :attr:`Scenario.standing_gains`;
+    the scenario's controller is left to the caller)."""
     if not (0.3 < fraction <= 1.0):
         raise ParameterError(f"fraction must be in (0.3, 1], got {fraction!r}")
     if not (duration > 4.0):

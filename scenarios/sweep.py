@@ -28,11 +28,12 @@ from .controllers import StandingGains
 from .maxpush import outcome_of
 from .scenario import Scenario, run
 
-#: The controllers a sweep knows: name → the Scenario options that make it.
+#: The controllers a sweep knows: name → the Scenario options that make it (``approach*`` the thesis's
+#: Table 3; ``momentum-capture`` is a Scenario's default, :attr:`Scenario.standing_gains`).
 CONTROLLERS = {
-    "approach2": {"approach": 2, "solver": "hqp"},
-    "approach1": {"approach": 1, "solver": "hqp"},
-    "approach2-nullspace": {"approach": 2, "solver": "nullspace"},
+    "approach2": {"approach": 2, "solver": "hqp", "gains": StandingGains()},
+    "approach1": {"approach": 1, "solver": "hqp", "gains": StandingGains()},
+    "approach2-nullspace": {"approach": 2, "solver": "nullspace", "gains": StandingGains()},
     "abdallah-goswami": {"approach": 1, "gains": StandingGains.abdallah_goswami()},
     "capture": {"approach": 2, "gains": StandingGains.capture()},
     "momentum-capture": {"approach": 2, "gains": StandingGains.momentum_capture()},

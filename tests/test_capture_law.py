@@ -48,6 +48,15 @@ def test_bad_capture_gains_are_named(changes, message):
         StandingGains(**changes)
 
 
+def test_a_scenario_s_default_gains_are_momentum_capture_and_the_thesis_s_on_the_planar_model():
+    assert Scenario("3d").standing_gains == StandingGains.momentum_capture()
+    assert Scenario("3d", robot="talos_legs").standing_gains == StandingGains.momentum_capture()
+    assert Scenario("planar", robot="huron_sagittal").standing_gains == StandingGains()
+    assert Scenario("own", gains=StandingGains.quiet()).standing_gains == StandingGains.quiet()
+    with pytest.raises(ParameterError, match="gains must be a StandingGains"):
+        Scenario("bad", gains="momentum_capture")
+
+
 def test_the_planar_model_has_no_soles_for_the_capture_law():
     with pytest.raises(ParameterError, match="floating-base"):
         StandingPushRecovery(robots.load("huron_sagittal"), gains=StandingGains.capture())
@@ -57,7 +66,7 @@ def test_the_planar_model_has_no_soles_for_the_capture_law():
 
 def test_a_130N_push_forward_the_sliding_mode_rocks_through_the_capture_law_keeps_the_feet_flat():
     push = (Push((130.0, 0.0, 0.0), 1.0, 0.1, height=0.1),)
-    thesis = run(Scenario("thesis", pushes=push, duration=3.0)).metrics
+    thesis = run(Scenario("thesis", pushes=push, duration=3.0, gains=StandingGains())).metrics
     capture = run(Scenario("capture", pushes=push, duration=3.0, gains=StandingGains.capture())).metrics
     assert not thesis["fell"] and thesis["cop_at_edge_s"] > 0.05  # on its toes
     assert not capture["fell"] and capture["cop_at_edge_s"] == 0.0 and capture["cop_peak_m"] < 0.165
@@ -140,15 +149,16 @@ def test_a_170N_push_forward_the_capture_law_rocks_counting_the_angular_momentum
 
 @pytest.mark.parametrize("force", [(0.0, 60.0, 0.0), (0.0, -60.0, 0.0)], ids=["left", "right"])
 def test_counting_the_angular_momentum_a_sideways_push_neither_chatters_nor_lifts_the_far_foot(force):
-    """HURON, 60 N sideways, the issue on quality's case: the default's far foot lifts (its sole tilts
+    """HURON, 60 N sideways, the issue on quality's case: the thesis's far foot lifts (its sole tilts
     13 mm) and its torques switch (chattering index 0.34); with the angular momentum counted on both
-    axes neither happens (0.1 mm and 0.006 measured at 60 N left), the soles stay put and the CoM
-    comes back."""
+    axes (the default) neither happens (0.1 mm and 0.006 measured at 60 N left), the soles stay put
+    and the CoM comes back."""
     push = (Push(force, 1.0, 0.1, height=0.1),)
-    default = run(Scenario("default", pushes=push, duration=4.0)).metrics
-    result = run(Scenario("counted", pushes=push, duration=4.0, gains=StandingGains.momentum_capture()))
+    thesis = run(Scenario("thesis", pushes=push, duration=4.0, gains=StandingGains())).metrics
+    result = run(Scenario("counted", pushes=push, duration=4.0))
     counted = result.metrics
-    assert not default["fell"] and default["chattering_index"] > 0.2 and default["sole_tilt_m"] > 5e-3
+    assert result.scenario.standing_gains == StandingGains.momentum_capture()
+    assert not thesis["fell"] and thesis["chattering_index"] > 0.2 and thesis["sole_tilt_m"] > 5e-3
     assert not counted["fell"] and counted["chattering_index"] < 0.05 and counted["sole_tilt_m"] < 1e-3
     soles = np.asarray(result.log["soles"])
     assert np.abs(soles[-1] - soles[0]).max() < 1e-3

@@ -43,6 +43,18 @@ def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys)
     assert metrics["steady_state_com_error_m"] < 1e-3
 
 
+def test_the_thesis_gains_flag_gives_a_default_scenario_table_3(tmp_path, capsys):
+    """``standing-left-60N`` has the default, momentum_capture(); the flag runs the thesis's controller on
+    it, whose far foot lifts (test_capture_law measures it)."""
+    assert main(["run", "standing-left-60N", "--thesis-gains", "--out", str(tmp_path)]) == 0
+    assert "standing-left-60N on huron, approach 2, solver hqp: recovered" in capsys.readouterr().out
+    thesis = json.loads((tmp_path / "standing-left-60N" / "metrics.json").read_text())
+    assert main(["run", "standing-left-60N", "--out", str(tmp_path)]) == 0
+    assert "by the capture-point laws with the angular momentum" in capsys.readouterr().out
+    default = json.loads((tmp_path / "standing-left-60N" / "metrics.json").read_text())
+    assert thesis["sole_tilt_m"] > 5e-3 > 1e-3 > default["sole_tilt_m"]
+
+
 def test_the_quiet_feet_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--quiet-feet", "--out", str(tmp_path)]) == 0
     assert "approach 2, solver hqp, quiet feet: recovered" in capsys.readouterr().out

@@ -101,10 +101,10 @@ def test_quiet_feet_load_every_corner():
 
 
 def test_a_sideways_push_with_quiet_feet_does_not_chatter():
-    """HURON, 40 N to the left for 0.1 s: the default gains' torques switch (chattering index about
+    """HURON, 40 N to the left for 0.1 s: the thesis's gains' torques switch (chattering index about
     0.25, the far foot unloaded); the quiet feet's do not, and the soles stay where they were."""
     push = (Push((0.0, 40.0, 0.0), 1.0, 0.1, height=0.1),)
-    default = run(Scenario("sideways", robot="huron", pushes=push, duration=2.5)).metrics
+    default = run(Scenario("sideways", robot="huron", pushes=push, duration=2.5, gains=StandingGains())).metrics
     result = run(Scenario("sideways", robot="huron", pushes=push, duration=2.5, gains=StandingGains.quiet()))
     quiet = result.metrics
     assert not default["fell"] and not quiet["fell"]

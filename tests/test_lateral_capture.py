@@ -46,9 +46,9 @@ def test_the_lateral_law_is_checked():
 
 
 def test_on_talos_a_forward_push_does_not_sway_the_com_sideways():
-    """Issue 13's goal is < 5 mm; on Talos's former mesh soles the default swayed 3.9 mm."""
+    """Issue 13's goal is < 5 mm; on Talos's former mesh soles the thesis's controller swayed 3.9 mm."""
     push = (Push((80.0, 0.0, 0.0), 1.0, 0.1, height=0.1),)
-    default = run(Scenario("fwd", robot="talos_legs", duration=3.0, pushes=push)).metrics
+    default = run(Scenario("fwd", robot="talos_legs", duration=3.0, pushes=push, gains=StandingGains())).metrics
     capture = run(Scenario("fwd", robot="talos_legs", duration=3.0, pushes=push,
                            gains=StandingGains(lateral="capture"))).metrics
     assert not default["fell"] and not capture["fell"]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from scenarios import Push, Scenario, run
-from scenarios.thesis import get
+from scenarios.thesis import THESIS, get
 
 REL = 0.10
 
@@ -56,10 +56,10 @@ def test_quiet_standing_holds_the_com_to_a_fraction_of_a_millimetre_and_the_sole
 @pytest.mark.parametrize("force", [(80.0, 0.0), (0.0, 60.0), (0.0, -80.0)],
                          ids=["80N-forward", "60N-left", "80N-right"])
 def test_talos_keeps_its_soles_flat_and_its_torques_quiet(force):
-    """The quality issue's goal on Talos legs with the default controller, on its box soles (README:
+    """The quality issue's goal on Talos legs with the thesis's controller, on its box soles (README:
     chattering 0.0048 / 0.0087 / 0.0086, no sole tilted; on the mesh soles 0.41 at 80 N forward)."""
     push = (Push((*force, 0.0), 1.0, 0.1, height=0.1),)
-    m = run(Scenario("talos-quality", robot="talos_legs", pushes=push, duration=3.0)).metrics
+    m = run(Scenario("talos-quality", robot="talos_legs", pushes=push, duration=3.0, gains=THESIS)).metrics
     assert not m["fell"]
     assert m["chattering_index"] < 0.05 and m["sole_tilt_m"] < 1e-3 and m["cop_at_edge_s"] == 0.0
 

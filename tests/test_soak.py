@@ -21,16 +21,16 @@ def test_the_pushes_are_seeded_and_below_the_fraction_of_the_maximum_in_their_di
     for push in a.pushes:
         angle = math.atan2(push.force[1], push.force[0])
         assert 0.3 * standing_max("huron", angle) - 1e-9 <= np.linalg.norm(push.force) <= 0.7 * standing_max("huron", angle)
-    table = STANDING_MAX_N["huron"]["approach2"]
+    table = STANDING_MAX_N["huron"]["momentum-capture"]  # the default controller's
     assert standing_max("huron", math.radians(22.5)) == pytest.approx(0.5 * (table[0] + table[45]))
     assert standing_max("huron", math.radians(-45.0)) == table[315]
-    # the soaked controller's own maxima scale its pushes: the capture laws with the angular momentum
-    # stand more forward and less backward than approach 2
-    own = soak_scenario(60.0, seed=3, maxima="momentum-capture")
-    assert own.pushes != a.pushes and "momentum-capture's standing maximum" in own.description
+    # the soaked controller's own maxima scale its pushes: the thesis's approach 2 stands less forward
+    # and more backward than the default
+    own = soak_scenario(60.0, seed=3, maxima="approach2")
+    assert own.pushes != a.pushes and "approach2's standing maximum" in own.description
     for push in own.pushes:
         angle = math.atan2(push.force[1], push.force[0])
-        assert np.linalg.norm(push.force) <= 0.7 * standing_max("huron", angle, "momentum-capture") + 1e-9
+        assert np.linalg.norm(push.force) <= 0.7 * standing_max("huron", angle, "approach2") + 1e-9
     with pytest.raises(ParameterError, match="no standing maxima measured for 'quiet' on huron"):
         standing_max("huron", 0.0, "quiet")
     with pytest.raises(ParameterError, match="no standing maxima measured for 'huron_bent'"):

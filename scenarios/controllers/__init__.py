@@ -16,7 +16,7 @@ def _home(robot):
 
 
 def _momentum(scenario, robot, dt):
-    return StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.gains, scenario.mu,
+    return StandingPushRecovery(robot, scenario.approach, scenario.solver, scenario.standing_gains, scenario.mu,
                                 home=_home(robot), dt=dt)
 
 
@@ -26,7 +26,7 @@ def _lqr(scenario, robot, dt, stephens=False):
 
 
 def _momentum_label(scenario) -> str:
-    g = scenario.gains
+    g = scenario.standing_gains
     axes = [name for name, law in (("L_x", g.linear), ("L_y", g.lateral)) if law == "capture"]
     law = ", L_x damped" if g.linear == "damping" else ""
     if axes:
