@@ -182,9 +182,9 @@ def _run(args) -> int:
     scenario = get(args.scenario).with_options(robot=args.robot, approach=args.approach, solver=args.solver,
                                                controller=args.controller, ft_noise=noise,
                                                control_period=args.control_period, faults=_faults(args))
+    scenario = _with_presets(scenario, args)
     if args.weight_estimate is not None:
         scenario = _with_standing(scenario, weight_estimate_hz=args.weight_estimate)
-    scenario = _with_presets(scenario, args)
     _writable_folder(args.out, "--out")  # the outputs' places, checked before the run
     if args.record:
         _writable_folder(os.path.dirname(os.path.abspath(args.record)), "--record")
@@ -393,8 +393,8 @@ def build_parser() -> argparse.ArgumentParser:
     faults.add_argument("--seed", type=int, default=None, help="the F/T noise's seed")
     run.add_argument("--weight-estimate", type=float, default=None, metavar="HZ",
                      help="model-error compensation: the weight the feet measure, low-passed at HZ (0.5 is "
-                          "tested), against the model's (StandingGains.weight_estimate_hz; off by default, "
-                          "as the thesis)")
+                          "tested), against the model's (StandingGains.weight_estimate_hz: 0.5 in the default "
+                          "controller, off in the thesis's; 0 turns it off)")
     _standing_flags(run)
     run.add_argument("--viewer-address", default="127.0.0.1", metavar="ADDRESS",
                      help="the interface the viewer's web page is served on (default: this machine only; "

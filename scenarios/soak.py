@@ -27,14 +27,15 @@ from .scenario import RunResult, Scenario, run
 #: on a 10 N grid from 20 N, ``wbc sweep --directions 8 --forces 20:160:10`` on 2026-12-15, the
 #: soles friction-anchored (the next 10 N fell); the others on a 20 N grid, HURON's from the
 #: sweep of 2026-12-18 in docs/standing.md (``--forces 20:240:20``), Talos's from ``wbc sweep
-#: --robots talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell).
+#: --robots talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell);
+#: ``momentum-capture``'s (the default's) from the reruns with its weight estimate, 2026-12-20.
 STANDING_MAX_N = {
     "huron": {"approach2": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140},
               "capture": {0: 160, 45: 140, 90: 100, 135: 60, 180: 40, 225: 60, 270: 100, 315: 140},
-              "momentum-capture": {0: 180, 45: 120, 90: 100, 135: 60, 180: 40, 225: 60, 270: 100, 315: 140}},
+              "momentum-capture": {0: 180, 45: 140, 90: 100, 135: 60, 180: 40, 225: 60, 270: 100, 315: 140}},
     "talos_legs": {"approach2": {0: 120, 45: 180, 90: 240, 135: 200, 180: 140, 225: 200, 270: 240, 315: 180},
                    "capture": {0: 120, 45: 180, 90: 240, 135: 240, 180: 160, 225: 240, 270: 260, 315: 180},
-                   "momentum-capture": {0: 120, 45: 180, 90: 220, 135: 260, 180: 180, 225: 240, 270: 220,
+                   "momentum-capture": {0: 120, 45: 180, 90: 220, 135: 240, 180: 180, 225: 240, 270: 220,
                                         315: 180}},
 }
 

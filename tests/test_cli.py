@@ -38,16 +38,19 @@ def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys)
     assert main(["run", "quiet-standing", "--momentum-capture", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert ("on huron, solver hqp, L_x and L_y by the capture-point laws with the angular momentum, forces pulled "
-            "to the last step's: recovered") in out
+            "to the last step's, weight estimated at 0.5 Hz: recovered") in out
+    assert main(["run", "quiet-standing", "--momentum-capture", "--weight-estimate", "0", "--out", str(tmp_path)]) == 0
+    assert "forces pulled to the last step's: recovered" in capsys.readouterr().out
     metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
     assert metrics["steady_state_com_error_m"] < 1e-3
 
 
 def test_the_thesis_gains_flag_gives_a_default_scenario_table_3(tmp_path, capsys):
     """``standing-left-60N`` has the default, momentum_capture(); the flag runs the thesis's controller on
-    it, whose far foot lifts (test_capture_law measures it)."""
-    assert main(["run", "standing-left-60N", "--thesis-gains", "--out", str(tmp_path)]) == 0
-    assert "standing-left-60N on huron, approach 2, solver hqp: recovered" in capsys.readouterr().out
+    it, whose far foot lifts (test_capture_law measures it); ``--weight-estimate`` applies after it."""
+    assert main(["run", "standing-left-60N", "--thesis-gains", "--weight-estimate", "0.5", "--out", str(tmp_path)]) == 0
+    assert "standing-left-60N on huron, approach 2, solver hqp, weight estimated at 0.5 Hz: recovered" in \
+        capsys.readouterr().out
     thesis = json.loads((tmp_path / "standing-left-60N" / "metrics.json").read_text())
     assert main(["run", "standing-left-60N", "--out", str(tmp_path)]) == 0
     assert "by the capture-point laws with the angular momentum" in capsys.readouterr().out

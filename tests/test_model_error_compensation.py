@@ -42,12 +42,13 @@ def test_the_compensation_is_off_unless_asked_and_its_cut_off_is_checked():
         StandingGains(weight_estimate_hz=-1.0)
 
 
+@pytest.mark.parametrize("gains", [StandingGains(weight_estimate_hz=0.5), None], ids=["thesis", "default"])
 @pytest.mark.parametrize("faults", [Faults(mass_scale=1.1, sensor_delay=2), Faults(mass_scale=0.9, sensor_delay=2)],
                          ids=["mass+10%+delay2", "mass-10%+delay2"])
-def test_the_80N_push_under_model_error_is_recovered_with_the_com_back_within_1mm(faults):
+def test_the_80N_push_under_model_error_is_recovered_with_the_com_back_within_1mm(faults, gains):
+    """The thesis's controller with the weight estimate, and the default, which has it."""
     push = (Push((80.0, 0.0, 0.0), 1.0, 0.1, height=0.1),)
-    compensated = run(Scenario("fault", duration=4.0, pushes=push, faults=faults,
-                               gains=StandingGains(weight_estimate_hz=0.5))).metrics
+    compensated = run(Scenario("fault", duration=4.0, pushes=push, faults=faults, gains=gains)).metrics
     assert not compensated["fell"]
     assert compensated["recovery_time_s"] is not None
     assert compensated["steady_state_com_error_m"] <= 1e-3

@@ -239,10 +239,14 @@ class StandingGains:
         fell at 80 N to the left; 0.5 cm fell at 100 N. The forces are pulled to the last step's as
         in :meth:`quiet` (without its corner minimum): at 80 and 100 N sideways the chattering index
         drops from 0.94 and 0.52 to 0.15 and 0.16 (4 s runs), and the sweep's worst up to 60 % of each
-        direction's robust maximum from 0.018 to 0.007. See docs/standing.md's tables."""
+        direction's robust maximum from 0.018 to 0.007. The weight estimate is on
+        (weight_estimate_hz 0.5, :meth:`StandingPushRecovery.compensate`): with every mass 10 % off
+        the 80 N push is recovered with the CoM back within 1 mm (6.1 mm without it); without a
+        fault it moves the estimate by 1 N of HURON's 364 N and the forward edge not at all (180 N
+        stands, 182 N falls, either way). See docs/standing.md's tables."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
-                   force_weight=1e-8, force_rate_weight=1e-4)
+                   force_weight=1e-8, force_rate_weight=1e-4, weight_estimate_hz=0.5)
 
     @classmethod
     def quiet(cls) -> "StandingGains":
