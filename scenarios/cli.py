@@ -51,11 +51,10 @@ def _soak(args) -> int:
     from .outputs import run_folder
     from .soak import RECOVERED_M, STANDING_MAX_N, run_soak, soak_report, soak_scenario
 
-    # the pushes scale with the soaked controller's own maxima where they are measured (the default's, or
-    # one preset's), else with the thesis's
-    presets = [name for name, _ in _presets_asked(args)] or ["momentum-capture"]
+    # the pushes scale with the soaked controller's own maxima where they are measured, else with the thesis's
+    gains = _with_presets(soak_scenario(args.duration, args.seed, args.fraction, args.robot), args).standing_gains
     measured = STANDING_MAX_N.get(args.robot, {})
-    maxima = presets[0] if len(presets) == 1 and presets[0] in measured else "approach2"
+    maxima = next((name for _, name, preset in _presets() if preset == gains and name in measured), "approach2")
     scenario = _with_presets(soak_scenario(args.duration, args.seed, args.fraction, args.robot, maxima=maxima), args)
     folder = run_folder(args.out, scenario.name, scenario.robot)
     print(f"soak on {scenario.robot}, {scenario.label()}: {scenario.description}, {args.duration:.0f} s; log streamed to "
@@ -275,43 +274,63 @@ def _faults(args):
     return Faults(**given) if given else None
 
 
-def _presets_asked(args):
-    """The standing presets the flags of :func:`_standing_flags` ask for, as (the sweep's controller
-    name, the preset's gains)."""
+def _presets():
+    """The standing presets: (the flag's attribute, the sweep's controller name, the gains)."""
     from .controllers import StandingGains
 
-    flags = ((args.thesis_gains, "approach2", StandingGains),
-             (args.capture_law, "capture", StandingGains.capture),
-             (args.momentum_capture, "momentum-capture", StandingGains.momentum_capture),
-             (args.quiet_feet, "quiet", StandingGains.quiet))
-    return [(name, preset()) for wanted, name, preset in flags if wanted]
+    return (("thesis_gains", "approach2", StandingGains()), ("capture_law", "capture", StandingGains.capture()),
+            ("momentum_capture", "momentum-capture", StandingGains.momentum_capture()),
+            ("quiet_feet", "quiet", StandingGains.quiet()))
+
+
+def _presets_asked(args):
+    """The standing presets the flags of :func:`_standing_flags` ask for, as (the sweep's controller
+    name, the preset's gains); ``--thesis-gains`` is Table 3 alone and combines with none."""
+    asked = [(name, gains) for flag, name, gains in _presets() if getattr(args, flag)]
+    if args.thesis_gains and len(asked) > 1:
+        others = ", ".join("--" + flag.replace("_", "-") for flag, _, _ in _presets()[1:] if getattr(args, flag))
+        raise ParameterError(f"--thesis-gains is the thesis's Table 3 alone; it does not combine with {others}")
+    return asked
 
 
 def _with_presets(scenario, args):
-    """The scenario with the standing presets its flags ask for (:func:`_standing_flags`). Each preset is
-    the fields it sets apart from the thesis's Table 3, so that they combine; they apply to the
-    scenario's own gains, or to Table 3 where the scenario has the default's (``gains`` None)."""
-    from dataclasses import fields
+    """The scenario with the standing presets its flags ask for (:func:`_standing_flags`).
+    ``--thesis-gains`` sets Table 3 (the stepping controller's standing phases too). Each other preset is
+    the fields it sets apart from Table 3, so that they combine; they apply to the scenario's own gains,
+    or to Table 3 where the scenario has the default's (``gains`` None). An ``--approach`` that the
+    momentum controller's gains do not use is refused."""
+    from dataclasses import fields, replace
 
-    from .controllers import StandingGains
+    from .controllers import StandingGains, SteppingGains
 
     presets = _presets_asked(args)
     thesis = StandingGains()
-    if presets and scenario.gains is None:
+    if args.thesis_gains:
+        stepping = scenario.stepping or SteppingGains()
+        scenario = scenario.with_options(gains=thesis, stepping=replace(stepping, standing=thesis))
+    elif presets and scenario.gains is None:
         scenario = scenario.with_options(gains=thesis)
     for _, preset in presets:
         changes = {f.name: getattr(preset, f.name) for f in fields(preset)
                    if getattr(preset, f.name) != getattr(thesis, f.name)}
-        scenario = _with_standing(scenario, **changes)
+        if changes:
+            scenario = _with_standing(scenario, **changes)
+    if getattr(args, "approach", None) is not None and scenario.controller == "momentum" \
+            and not scenario.standing_gains.uses_approach:
+        raise ParameterError(f"--approach {args.approach}: {scenario.name}'s standing controller ({scenario.label()}) "
+                             "takes its Ḣ_y from the capture law, not Eq. 41/42; add --thesis-gains")
     return scenario
 
 
 def _standing_flags(parser) -> None:
-    """The standing controller's presets, for ``run``, ``maxpush`` and ``soak`` (:func:`_with_presets`)."""
+    """The standing controller's presets, for ``run``, ``maxpush`` and ``soak`` (:func:`_with_presets`): the
+    last three are changes from Table 3 that combine (on a scenario with the default's gains, Table 3 plus
+    them)."""
     parser.add_argument("--thesis-gains", action="store_true",
-                     help="the thesis's Table 3 standing controller (StandingGains(): the sliding mode on L_x, Eq. 21-22) "
-                          "where the scenario has the default, StandingGains.momentum_capture(); the thesis-* "
-                          "scenarios have it already")
+                     help="the thesis's Table 3 standing controller (StandingGains(): the sliding mode on L_x, Eq. 21-22, "
+                          "Eq. 41/42 on H_y), in place of the scenario's gains (the default's, "
+                          "StandingGains.momentum_capture(), but in thesis-*, quiet-standing and the stepping "
+                          "controller's standing phases, which have Table 3 already); combines with no other preset")
     parser.add_argument("--capture-law", action="store_true",
                      help="the standing controller's L_x from the capture point instead of the thesis's sliding "
                           "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "
@@ -320,7 +339,8 @@ def _standing_flags(parser) -> None:
                      help="the capture-point law with the angular momentum counted and the CoP kept for the "
                           "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
                           "where --capture-law rocks from 150 N; chattering under 0.02 in every direction up to 60 %% of "
-                          "its robust maximum there; the default of every scenario but the thesis-* ones)")
+                          "its robust maximum there; the default of the scenarios but thesis-*, quiet-standing and "
+                          "step-*)")
     parser.add_argument("--quiet-feet", action="store_true",
                      help="the standing controller's soles kept loaded at every corner and their forces kept from "
                           "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
@@ -374,7 +394,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--approach", type=int, choices=[1, 2], default=None)
     run.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     run.add_argument("--controller", choices=list(CONTROLLERS), default=None,
-                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (Ch. 7)")
+                     help="momentum (the default's gains, or the thesis's with --thesis-gains), a Sec. 5.3 comparison "
+                          "(lqr, stephens), or stepping (Ch. 7)")
     run.add_argument("--control-period", type=float, default=None, metavar="SECONDS",
                      help="run the controller every SECONDS (a multiple of the 1 ms simulation step; default 0.001)")
     run.add_argument("--out", default="out", help="output directory (a sub-directory per scenario)")
@@ -409,12 +430,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
     maxpush = sub.add_parser("maxpush", help="the robust maximum push of a one-push scenario: every push up to "
                                               "it survives (scenarios/maxpush.py)")
-    maxpush.add_argument("scenario", nargs="?", default="thesis-80N-approach2")
+    maxpush.add_argument("scenario", nargs="?", default="thesis-80N-approach2",
+                         help="a one-push scenario (default thesis-80N-approach2, Table 3; standing-forward-170N has "
+                              "the default controller)")
     maxpush.add_argument("--robot", choices=ROBOTS, default=None)
     maxpush.add_argument("--approach", type=int, choices=[1, 2], default=None)
     maxpush.add_argument("--solver", choices=["nullspace", "hqp"], default=None)
     maxpush.add_argument("--controller", choices=list(CONTROLLERS), default=None,
-                     help="momentum (the thesis's), a Sec. 5.3 comparison (lqr, stephens), or stepping (Ch. 7)")
+                     help="momentum (the default's gains, or the thesis's with --thesis-gains), a Sec. 5.3 comparison "
+                          "(lqr, stephens), or stepping (Ch. 7)")
     _standing_flags(maxpush)
     maxpush.add_argument("--low", type=float, default=40.0, help="the grid's first force [N]")
     maxpush.add_argument("--high", type=float, default=200.0, help="the grid's last force [N]")

@@ -2,9 +2,10 @@
 and the sensor noise; :func:`run` simulates it in pybullet and logs everything.
 
 >>> from scenarios import Scenario, Push, run
->>> s = Scenario("my-push", robot="huron", approach=2, solver="hqp",
+>>> s = Scenario("my-push", robot="huron",   # the default standing controller, momentum_capture()
 ...              pushes=(Push((80, 0, 0), start=1.0, duration=0.1, height=0.1),), duration=4.0)
 >>> result = run(s)            # result.metrics, result.log
+>>> thesis = run(s.with_options(gains=StandingGains(), approach=2))   # the thesis's Table 3
 """
 
 from __future__ import annotations
@@ -35,9 +36,8 @@ class Scenario:
     """Everything a run needs. ``robot`` is a name known to :func:`robots.load` or a user's own
     :class:`~robots.RobotDescription` (its URDF, sole frames and rectangles, nominal posture);
     ``controller`` a name of the registry (:data:`~scenarios.controllers.CONTROLLERS`):
-    the momentum controller (``approach``, ``solver`` and ``gains`` apply to it; ``gains`` None is
-    :attr:`standing_gains`, the project's default: :meth:`StandingGains.momentum_capture`, and the thesis's
-    Table 3, ``StandingGains()``, on the planar model, which has no capture law), a Sec. 5.3 comparison, the joint-space LQR or Stephens's integral CoP
+    the momentum controller (``gains``, None for the default, :attr:`standing_gains`; ``solver``, and
+    ``approach`` where the gains use Eq. 41/42), a Sec. 5.3 comparison, the joint-space LQR or Stephens's integral CoP
     control (``lqr_gains``; None gives :class:`LqrGains` for the LQR and
     :meth:`LqrGains.stephens` for Stephens), or a user's own.
     ``control_period`` [s] is a multiple of the 1 ms simulation step: the controller
@@ -109,8 +109,9 @@ class Scenario:
         on the planar model, whose controller has no capture law."""
         if self.gains is not None:
             return self.gains
-        planar = isinstance(self.robot, str) and not robots.floating_base(self.robot)
-        return StandingGains() if planar else StandingGains.momentum_capture()
+        floating = (robots.floating_base(self.robot) if isinstance(self.robot, str)
+                    else self.robot.floating_base)
+        return StandingGains.momentum_capture() if floating else StandingGains()
 
     def control_steps(self, dt: float) -> int:
         """Simulation steps per control period."""
@@ -124,7 +125,8 @@ class Scenario:
         return CONTROLLERS[self.controller].label(self)
 
     def with_options(self, **changes) -> "Scenario":
-        """A copy with some fields changed (``robot``, ``approach``, ``solver``...)."""
+        """A copy with some fields changed (``robot``, ``approach``, ``solver``...); a None is no change
+        (``dataclasses.replace(scenario, gains=None)`` gives a scenario the default's gains back)."""
         unknown = set(changes) - set(self.__dataclass_fields__)
         if unknown:
             raise ParameterError(f"unknown scenario options {sorted(unknown)}")

@@ -36,7 +36,7 @@ CONTROLLERS = {
     "approach2-nullspace": {"approach": 2, "solver": "nullspace", "gains": StandingGains()},
     "abdallah-goswami": {"approach": 1, "gains": StandingGains.abdallah_goswami()},
     "capture": {"approach": 2, "gains": StandingGains.capture()},
-    "momentum-capture": {"approach": 2, "gains": StandingGains.momentum_capture()},
+    "momentum-capture": {"gains": StandingGains.momentum_capture()},
     "quiet": {"approach": 2, "gains": StandingGains.quiet()},
     "lqr": {"controller": "lqr"},
     "stephens": {"controller": "stephens"},

@@ -63,13 +63,13 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
              description="no push: the controller must hold the robot still"),
     Scenario("standing-forward-170N", pushes=(_push(170),), duration=6.0,
              description="170 N forward, the default standing controller (momentum_capture()): the feet stay flat "
-                         "(the thesis's approach 2 falls at 114 N)"),
+                         "(the thesis's approach 2 first falls at 112 N)"),
     Scenario("standing-left-60N", pushes=(_push(0, lateral=60),), duration=4.0,
              description="60 N to the left, the default standing controller: the far foot stays down (the thesis's lifts)"),
     _step("step-forward-150N", "huron_bent", (_push(150),),
-          "150 N forward, bent-knee HURON (standing alone falls at 138 N): one step (thesis Ch. 7)"),
+          "150 N forward, bent-knee HURON (standing alone, Table 3, falls at 138 N): one step (thesis Ch. 7)"),
     _step("step-backward-100N", "huron_bent", (_push(-100),),
-          "100 N backward, bent-knee HURON (standing alone falls at 77 N): steps back (thesis Ch. 7)"),
+          "100 N backward, bent-knee HURON (standing alone, Table 3, falls at 77 N): steps back (thesis Ch. 7)"),
     _step("step-left-125N", "huron_bent", (_push(0, lateral=125),),
           "125 N to the left, bent-knee HURON: no step pays sideways, the standing controller keeps it"),
     _step("step-second-push", "huron_bent", (_push(150), _push(60, start=1.2)),
@@ -79,7 +79,7 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
           "225 N forward, bent-knee HURON, the stepping issue's goal: falls after four steps (in single support "
           "the QP's CMP stays behind the stance ankle; docs/stepping.md)"),
     _step("step-forward-200N-talos", "talos_legs", (_push(200),),
-          "200 N forward, Talos legs (standing alone falls at 140 N): one step (thesis Ch. 7)", duration=6.0),
+          "200 N forward, Talos legs (standing alone, Table 3, falls at 140 N): one step (thesis Ch. 7)", duration=6.0),
 ]}
 
 

@@ -65,6 +65,9 @@ def test_a_push_names_the_bad_field_and_value(fields, message):
     (["--mass-scale", "-1"], "faults: mass_scale must be a positive number, got -1.0"),
     (["--sensor-delay", "-2"], "faults: sensor_delay must be a whole number >= 0, got -2"),
     (["--weight-estimate", "nan"], "weight_estimate_hz must be a cut-off >= 0 [Hz] (0: off), got nan"),
+    (["--thesis-gains", "--momentum-capture", "--quiet-feet"],
+     "--thesis-gains is the thesis's Table 3 alone; it does not combine with --momentum-capture, --quiet-feet"),
+    (["--momentum-capture", "--approach", "1"], "--approach 1: quiet-standing's standing controller"),
 ])
 def test_the_cli_says_what_is_wrong_in_one_line_before_the_run(argv, message, capsys):
     assert main(["run", "quiet-standing", *argv]) == 2

@@ -3,12 +3,14 @@ for and its capped return, the CoM acceleration of the linear inverted pendulum;
 on HURON, a forward push the thesis's sliding mode survives only by rocking on its toes, with the
 feet flat."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 import robots
+from robots.huron import huron_description
 from scenarios import Push, Scenario, run
 from scenarios.controllers import StandingGains
 from scenarios.controllers.standing import GRAVITY, StandingPushRecovery
@@ -52,6 +54,8 @@ def test_a_scenario_s_default_gains_are_momentum_capture_and_the_thesis_s_on_the
     assert Scenario("3d").standing_gains == StandingGains.momentum_capture()
     assert Scenario("3d", robot="talos_legs").standing_gains == StandingGains.momentum_capture()
     assert Scenario("planar", robot="huron_sagittal").standing_gains == StandingGains()
+    fixed = dataclasses.replace(huron_description(), floating_base=False)  # a user's fixed-base description
+    assert Scenario("fixed", robot=fixed).standing_gains == StandingGains()
     assert Scenario("own", gains=StandingGains.quiet()).standing_gains == StandingGains.quiet()
     with pytest.raises(ParameterError, match="gains must be a StandingGains"):
         Scenario("bad", gains="momentum_capture")
@@ -151,15 +155,15 @@ def test_a_170N_push_forward_the_capture_law_rocks_counting_the_angular_momentum
 def test_counting_the_angular_momentum_a_sideways_push_neither_chatters_nor_lifts_the_far_foot(force):
     """HURON, 60 N sideways, the issue on quality's case: the thesis's far foot lifts (its sole tilts
     13 mm) and its torques switch (chattering index 0.34); with the angular momentum counted on both
-    axes (the default) neither happens (0.1 mm and 0.006 measured at 60 N left), the soles stay put
-    and the CoM comes back."""
+    axes (the default) neither happens (0.9 mm and 0.032 measured at 60 N left, 0.1 mm and 0.006
+    without its weight estimate, whose 1 N tips this push), the soles stay put and the CoM comes back."""
     push = (Push(force, 1.0, 0.1, height=0.1),)
     thesis = run(Scenario("thesis", pushes=push, duration=4.0, gains=StandingGains())).metrics
     result = run(Scenario("counted", pushes=push, duration=4.0))
     counted = result.metrics
     assert result.scenario.standing_gains == StandingGains.momentum_capture()
     assert not thesis["fell"] and thesis["chattering_index"] > 0.2 and thesis["sole_tilt_m"] > 5e-3
-    assert not counted["fell"] and counted["chattering_index"] < 0.05 and counted["sole_tilt_m"] < 1e-3
+    assert not counted["fell"] and counted["chattering_index"] < 0.05 and counted["sole_tilt_m"] < 2e-3
     soles = np.asarray(result.log["soles"])
     assert np.abs(soles[-1] - soles[0]).max() < 1e-3
     assert counted["recovery_time_y_s"] is not None

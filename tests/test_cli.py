@@ -45,6 +45,13 @@ def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys)
     assert metrics["steady_state_com_error_m"] < 1e-3
 
 
+def test_the_soak_scales_its_pushes_by_the_maxima_of_the_controller_it_soaks(tmp_path, capsys):
+    assert main(["soak", "--duration", "4.5", "--thesis-gains", "--out", str(tmp_path)]) == 0
+    assert "below 70% of approach2's standing maximum" in capsys.readouterr().out
+    assert main(["soak", "--duration", "4.5", "--out", str(tmp_path)]) == 0
+    assert "below 70% of momentum-capture's standing maximum" in capsys.readouterr().out
+
+
 def test_the_thesis_gains_flag_gives_a_default_scenario_table_3(tmp_path, capsys):
     """``standing-left-60N`` has the default, momentum_capture(); the flag runs the thesis's controller on
     it, whose far foot lifts (test_capture_law measures it); ``--weight-estimate`` applies after it."""
@@ -55,7 +62,7 @@ def test_the_thesis_gains_flag_gives_a_default_scenario_table_3(tmp_path, capsys
     assert main(["run", "standing-left-60N", "--out", str(tmp_path)]) == 0
     assert "by the capture-point laws with the angular momentum" in capsys.readouterr().out
     default = json.loads((tmp_path / "standing-left-60N" / "metrics.json").read_text())
-    assert thesis["sole_tilt_m"] > 5e-3 > 1e-3 > default["sole_tilt_m"]
+    assert thesis["sole_tilt_m"] > 5e-3 > 2e-3 > default["sole_tilt_m"]  # 13.3 and 0.9 mm
 
 
 def test_the_quiet_feet_flag_names_itself_in_the_summary(tmp_path, capsys):

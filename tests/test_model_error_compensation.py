@@ -35,9 +35,10 @@ def test_a_weight_error_at_the_com_is_gravity_of_masses_all_scaled():
     np.testing.assert_allclose(state.h - h, gravity_error, atol=1e-6 * np.abs(gravity_error).max())
 
 
-def test_the_compensation_is_off_unless_asked_and_its_cut_off_is_checked():
+def test_the_compensation_is_off_in_the_thesis_s_gains_on_in_the_default_and_its_cut_off_is_checked():
     controller = StandingPushRecovery(robots.load("huron"))
     assert controller.weight_filter is None
+    assert StandingPushRecovery(robots.load("huron"), gains=StandingGains.momentum_capture()).weight_filter is not None
     with pytest.raises(ParameterError, match="weight_estimate_hz"):
         StandingGains(weight_estimate_hz=-1.0)
 

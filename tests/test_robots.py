@@ -193,3 +193,10 @@ def test_standing_configuration_puts_the_soles_on_the_ground(huron_bent):
     assert np.isclose(huron_bent.sole_corners(straight)[:, 2].min(), 0.0, atol=1e-12)
     with pytest.raises(robots.RobotDescriptionError, match="12 actuated joints"):
         huron_bent.standing_configuration(np.zeros(3))
+
+
+@pytest.mark.parametrize("name", robots.available())
+def test_floating_base_names_the_loaded_model_s_base(name):
+    assert robots.floating_base(name) == robots.load(name).floating_base
+    with pytest.raises(robots.RobotDescriptionError, match="unknown robot"):
+        robots.floating_base("nosuch")

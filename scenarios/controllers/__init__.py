@@ -34,8 +34,7 @@ def _momentum_label(scenario) -> str:
         law += " with the angular momentum" if g.capture_momentum else ""
     feet = ", quiet feet" if g.min_corner_load > 0 else ", forces pulled to the last step's" if g.force_rate_weight > 0 else ""
     feet += f", weight estimated at {g.weight_estimate_hz:g} Hz" if g.weight_estimate_hz > 0 else ""
-    # with the angular momentum counted on x, Ḣ_y is the law's, not Eq. 41/42's
-    approach = "" if g.capture_momentum and g.linear == "capture" else f"approach {scenario.approach}, "
+    approach = f"approach {scenario.approach}, " if g.uses_approach else ""
     return f"{approach}solver {scenario.solver}{law}{feet}"
 
 

@@ -70,7 +70,7 @@ POSTURE_LAWS = ("home", "static_torque")
 SOLVERS = ("nullspace", "hqp")
 
 
-@dataclass
+@dataclass(frozen=True)
 class StandingGains:
     """Thesis Table 3 values (the defaults) and this project's additions.
 
@@ -181,6 +181,12 @@ class StandingGains:
                                  f"{self.force_rate_weight!r}, {self.min_corner_load!r}")
         if not 0 <= self.reflex_off <= self.reflex_on:
             raise ParameterError(f"need 0 <= reflex_off <= reflex_on, got {self.reflex_off}, {self.reflex_on}")
+
+    @property
+    def uses_approach(self) -> bool:
+        """Whether Ḣ_y comes from Eq. 41/42 (approach 1 or 2): not where the capture law on x counts the
+        angular momentum (:meth:`momentum_capture`), whose Ḣ_y is its own."""
+        return not (self.capture_momentum and self.linear == "capture")
 
     def linear_law(self):
         """c̈_x,des as a function of the CoM error: the sliding mode (Eq. 16–18, 38) or,
