@@ -6,6 +6,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+import time
 
 import numpy as np
 import pytest
@@ -197,11 +198,13 @@ def test_live_page_shows_the_robot_markers_and_status(tmp_path):
         dom = _browser("--virtual-time-budget=5000", "--dump-dom", viewer.url).stdout
         titles = set(re.findall(r'<li class="title">([^<]*)</li>', dom))
         assert {"huron", "visuals", "pelvis_0", "markers", "com", "cop", "push", "support", "status"} <= titles
-        # the page fills in as the server replays the scene over its websocket (slowly under
-        # load): wait longer until the last node, the status text, is drawn
-        for wait in (4000, 8000, 16000, 30000):
-            pixels = _screenshot(viewer.url, tmp_path / "live.png", wait)
-            if _status_text_pixels(pixels) > 200:
+        # the page fills in as the server replays the scene over its websocket, the status text
+        # last; Debian's headless Chromium 156 takes its screenshot about 3 s after the load
+        # whatever --timeout says, sometimes before that node is drawn: try again for up to 60 s
+        deadline = time.monotonic() + 60.0
+        while True:
+            pixels = _screenshot(viewer.url, tmp_path / "live.png", 4000)
+            if _status_text_pixels(pixels) > 200 or time.monotonic() > deadline:
                 break
     finally:
         viewer.close()
