@@ -338,7 +338,7 @@ def _standing_flags(parser) -> None:
     parser.add_argument("--momentum-capture", action="store_true",
                      help="the capture-point law with the angular momentum counted and the CoP kept for the "
                           "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
-                          "where --capture-law rocks from 150 N; chattering under 0.02 in every direction up to 60 %% of "
+                          "where --capture-law rocks from 150 N; chattering under 0.01 in every direction up to 60 %% of "
                           "its robust maximum there; the default of the scenarios but thesis-*, quiet-standing and "
                           "step-*)")
     parser.add_argument("--quiet-feet", action="store_true",

@@ -155,8 +155,8 @@ def test_a_170N_push_forward_the_capture_law_rocks_counting_the_angular_momentum
 def test_counting_the_angular_momentum_a_sideways_push_neither_chatters_nor_lifts_the_far_foot(force):
     """HURON, 60 N sideways, the issue on quality's case: the thesis's far foot lifts (its sole tilts
     13 mm) and its torques switch (chattering index 0.34); with the angular momentum counted on both
-    axes (the default) neither happens (0.9 mm and 0.032 measured at 60 N left, 0.1 mm and 0.006
-    without its weight estimate, whose 1 N tips this push), the soles stay put and the CoM comes back."""
+    axes (the default) neither happens (0.0 mm and 0.007 measured at 60 N left; 0.9 mm and 0.032
+    before the far foot was kept loaded, min_corner_load), the soles stay put and the CoM comes back."""
     push = (Push(force, 1.0, 0.1, height=0.1),)
     thesis = run(Scenario("thesis", pushes=push, duration=4.0, gains=StandingGains())).metrics
     result = run(Scenario("counted", pushes=push, duration=4.0))

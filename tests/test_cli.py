@@ -37,8 +37,9 @@ def test_the_capture_law_flag_names_itself_in_the_summary(tmp_path, capsys):
 def test_the_momentum_capture_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--momentum-capture", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert ("on huron, solver hqp, L_x and L_y by the capture-point laws with the angular momentum, forces pulled "
-            "to the last step's, weight estimated at 0.5 Hz: recovered") in out
+    assert ("on huron, solver hqp, L_x and L_y by the capture-point laws with the angular momentum, sole corners "
+            "loaded to 0.75 % of the weight, forces pulled to the last step's, weight estimated at 0.5 Hz: "
+            "recovered") in out
     assert main(["run", "quiet-standing", "--momentum-capture", "--weight-estimate", "0", "--out", str(tmp_path)]) == 0
     assert "forces pulled to the last step's: recovered" in capsys.readouterr().out
     metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
@@ -67,7 +68,8 @@ def test_the_thesis_gains_flag_gives_a_default_scenario_table_3(tmp_path, capsys
 
 def test_the_quiet_feet_flag_names_itself_in_the_summary(tmp_path, capsys):
     assert main(["run", "quiet-standing", "--quiet-feet", "--out", str(tmp_path)]) == 0
-    assert "approach 2, solver hqp, quiet feet: recovered" in capsys.readouterr().out
+    assert ("approach 2, solver hqp, sole corners loaded to 4 % of the weight, forces pulled to the last step's: "
+            "recovered") in capsys.readouterr().out
     metrics = json.loads((tmp_path / "quiet-standing" / "metrics.json").read_text())
     assert metrics["steady_state_com_error_m"] < 1e-3
 

@@ -32,7 +32,8 @@ def _momentum_label(scenario) -> str:
     if axes:
         law = f", {' and '.join(axes)} by the capture-point law{'s' if len(axes) > 1 else ''}"
         law += " with the angular momentum" if g.capture_momentum else ""
-    feet = ", quiet feet" if g.min_corner_load > 0 else ", forces pulled to the last step's" if g.force_rate_weight > 0 else ""
+    feet = f", sole corners loaded to {100 * g.min_corner_load:g} % of the weight" if g.min_corner_load > 0 else ""
+    feet += ", forces pulled to the last step's" if g.force_rate_weight > 0 else ""
     feet += f", weight estimated at {g.weight_estimate_hz:g} Hz" if g.weight_estimate_hz > 0 else ""
     approach = f"approach {scenario.approach}, " if g.uses_approach else ""
     return f"{approach}solver {scenario.solver}{law}{feet}"

@@ -243,16 +243,23 @@ class StandingGains:
         uncapped, to 180 N as well, but the CoP reaches 0.159 m at 80 N (0.126 m capped). A margin
         of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge. Laterally (both laws) a 2 cm margin
         fell at 80 N to the left; 0.5 cm fell at 100 N. The forces are pulled to the last step's as
-        in :meth:`quiet` (without its corner minimum): at 80 and 100 N sideways the chattering index
-        drops from 0.94 and 0.52 to 0.15 and 0.16 (4 s runs), and the sweep's worst up to 60 % of each
-        direction's robust maximum from 0.018 to 0.007. The weight estimate is on
+        in :meth:`quiet` (its corner minimum 0.75 %, not 4 %): at 80 and 100 N sideways the
+        chattering index drops from 0.94 and 0.52 to 0.15 and 0.16 (4 s runs), and the sweep's worst
+        up to 60 % of each direction's robust maximum from 0.018 to 0.007. The weight estimate is on
         (weight_estimate_hz 0.5, :meth:`StandingPushRecovery.compensate`): with every mass 10 % off
         the 80 N push is recovered with the CoM back within 1 mm (6.1 mm without it); without a
         fault it moves the estimate by 1 N of HURON's 364 N and the forward edge not at all (180 N
-        stands, 182 N falls, either way). See docs/standing.md's tables."""
+        stands, 182 N falls, either way). Every sole corner carries at least 0.75 % of the weight
+        (min_corner_load; 2.7 N on HURON, 11 N a sole, within the 1 cm margins): a push that takes
+        the CoP to the near foot's outer edge unloaded the far foot, which slid and landed tilted.
+        On the 16-direction sweeps (20 N grid) it keeps the feet flat further in 3 directions of 16 on
+        HURON (45°: 100 N, against 80 N without it and with 0.5 % or 1 %; 1 % rocks from 180 N
+        forward) and in 9 on Talos legs, and none less; it lowers four of HURON's robust maxima by
+        20 N (45°, 67.5°, 315°, 337.5°), raises one (157.5°) and moves none of Talos's; the soak's
+        soles creep 0.03 mm (0.42 mm without it). See docs/standing.md's tables."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
-                   force_weight=1e-8, force_rate_weight=1e-4, weight_estimate_hz=0.5)
+                   force_weight=1e-8, force_rate_weight=1e-4, weight_estimate_hz=0.5, min_corner_load=0.0075)
 
     @classmethod
     def quiet(cls) -> "StandingGains":
