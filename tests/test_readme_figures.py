@@ -5,10 +5,13 @@ machine's floating point, not for noise. (Talos's 80 N CoP peak moved by 10 % be
 while its soles were the ankle's collision mesh and its CoPs chattered on the cones' toe rows; with
 box soles it chatters no more.)"""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from scenarios import Push, Scenario, run
+from scenarios.controllers import StandingGains
 from scenarios.thesis import THESIS, get
 
 REL = 0.10
@@ -42,6 +45,27 @@ def test_the_readme_figures_hold_to_10_percent(name, robot, figures):
         assert value == pytest.approx(expected, rel=REL), f"{name} on {robot}: {key} {value:.4g}, README {expected}"
     assert m["steady_state_com_error_m"] < 1e-3  # README: 0.1-0.5 mm
     assert m["cop_at_edge_s"] == 0.0  # the feet stay flat
+
+
+# the default standing controller's figures (README, "The default standing controller"): scenario,
+# robot, figures; the thesis-* scenarios pin Table 3, so their gains are set back to the default's
+DEFAULT_FIGURES = [
+    ("thesis-80N-approach2", "huron", {"cop_peak_m": 0.126, "recovery_time_s": 1.96}),
+    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.093, "recovery_time_s": 1.46}),
+    ("standing-forward-170N", "huron", {"cop_peak_m": 0.166, "recovery_time_s": 3.14}),
+]
+
+
+@pytest.mark.parametrize("name, robot, figures", DEFAULT_FIGURES, ids=[f"{n}-{r}" for n, r, _ in DEFAULT_FIGURES])
+def test_the_default_controllers_readme_figures_hold_to_10_percent(name, robot, figures):
+    scenario = dataclasses.replace(get(name).with_options(robot=robot), gains=None)
+    assert scenario.standing_gains == StandingGains.momentum_capture()
+    m = run(scenario).metrics
+    assert not m["fell"], m["fall_reason"]
+    for key, expected in figures.items():
+        assert m[key] == pytest.approx(expected, rel=REL), f"{name} on {robot}: {key} {m[key]:.4g}, README {expected}"
+    assert m["steady_state_com_error_m"] < 1e-3  # README: 0.77 mm at 4 s (HURON), 0.13 mm (Talos), 0.41 mm at 6 s
+    assert m["cop_at_edge_s"] == 0.0 and m["sole_tilt_m"] < 1e-3  # the feet stay flat
 
 
 def test_quiet_standing_holds_the_com_to_a_fraction_of_a_millimetre_and_the_soles_do_not_creep():
