@@ -28,7 +28,7 @@ from .scenario import RunResult, Scenario, run
 #: soles friction-anchored (the next 10 N fell); the others on a 20 N grid, HURON's from the
 #: sweep of 2026-12-18 in docs/standing.md (``--forces 20:240:20``), Talos's from ``wbc sweep
 #: --robots talos_legs --forces 20:280:20`` on 2026-12-20, its soles boxes (the next 20 N fell);
-#: ``momentum-capture``'s (the default's) from the reruns with its weight estimate, 2026-12-20.
+#: ``momentum-capture``'s (the default's) from the reruns with its sole corners loaded, 2026-12-21.
 STANDING_MAX_N = {
     "huron": {"approach2": {0: 110, 45: 140, 90: 110, 135: 70, 180: 50, 225: 80, 270: 100, 315: 140},
               "capture": {0: 160, 45: 140, 90: 100, 135: 60, 180: 40, 225: 60, 270: 100, 315: 140},
