@@ -337,13 +337,14 @@ def _standing_flags(parser) -> None:
                           "from 100 N)")
     parser.add_argument("--momentum-capture", action="store_true",
                      help="the capture-point law with the angular momentum counted and the CoP kept for the "
-                          "pendulum, on x and y (StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
+                          "pendulum, on x and y, every sole corner loaded to 0.75 %% of the weight "
+                          "(StandingGains.momentum_capture(): feet flat to 180 N forward on HURON, "
                           "where --capture-law rocks from 150 N; chattering under 0.01 in every direction up to 60 %% of "
                           "its robust maximum there; the default of the scenarios but thesis-*, quiet-standing and "
                           "step-*)")
     parser.add_argument("--quiet-feet", action="store_true",
-                     help="the standing controller's soles kept loaded at every corner and their forces kept from "
-                          "switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
+                     help="the standing controller's soles kept loaded at every corner, 4 %% of the weight each, "
+                          "and their forces kept from switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
                           "topples from 25 N backward)")
 
 

@@ -163,7 +163,9 @@ def test_counting_the_angular_momentum_a_sideways_push_neither_chatters_nor_lift
     counted = result.metrics
     assert result.scenario.standing_gains == StandingGains.momentum_capture()
     assert not thesis["fell"] and thesis["chattering_index"] > 0.2 and thesis["sole_tilt_m"] > 5e-3
-    assert not counted["fell"] and counted["chattering_index"] < 0.05 and counted["sole_tilt_m"] < 2e-3
+    # the goal is 0.05; 0.02 and 0.5 mm catch the far foot unloading again (0.032, 0.9 mm before
+    # every sole corner kept 0.75 % of the weight)
+    assert not counted["fell"] and counted["chattering_index"] < 0.02 and counted["sole_tilt_m"] < 0.5e-3
     soles = np.asarray(result.log["soles"])
     assert np.abs(soles[-1] - soles[0]).max() < 1e-3
     assert counted["recovery_time_y_s"] is not None

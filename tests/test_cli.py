@@ -63,7 +63,7 @@ def test_the_thesis_gains_flag_gives_a_default_scenario_table_3(tmp_path, capsys
     assert main(["run", "standing-left-60N", "--out", str(tmp_path)]) == 0
     assert "by the capture-point laws with the angular momentum" in capsys.readouterr().out
     default = json.loads((tmp_path / "standing-left-60N" / "metrics.json").read_text())
-    assert thesis["sole_tilt_m"] > 5e-3 > 2e-3 > default["sole_tilt_m"]  # 13.3 and 0.9 mm
+    assert thesis["sole_tilt_m"] > 5e-3 > 0.5e-3 > default["sole_tilt_m"]  # 13.3 and 0.0 mm (0.9 mm before the corners' load)
 
 
 def test_the_quiet_feet_flag_names_itself_in_the_summary(tmp_path, capsys):

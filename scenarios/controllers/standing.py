@@ -110,7 +110,7 @@ class StandingGains:
     at the posture's level, and force_rate_weight, its pull to the last control step's forces
     (:class:`tasks.ForceRegularizationTask`'s rate; 0: none); min_corner_load, the share of the
     model's weight each corner of each sole carries at least (:class:`tasks.PlanarContact`'s
-    ``f_min``; 0: none). :meth:`quiet` sets the last three.
+    ``f_min``; 0: none). :meth:`quiet` and :meth:`momentum_capture` set the last three.
     """
 
     linear: str = "sliding_mode"
@@ -243,7 +243,7 @@ class StandingGains:
         uncapped, to 180 N as well, but the CoP reaches 0.159 m at 80 N (0.126 m capped). A margin
         of 1.5 cm fell at 170 N; 0.5 cm touched the toe edge. Laterally (both laws) a 2 cm margin
         fell at 80 N to the left; 0.5 cm fell at 100 N. The forces are pulled to the last step's as
-        in :meth:`quiet` (its corner minimum 0.75 %, not 4 %): at 80 and 100 N sideways the
+        in :meth:`quiet`: at 80 and 100 N sideways the
         chattering index drops from 0.94 and 0.52 to 0.15 and 0.16 (4 s runs), and the sweep's worst
         up to 60 % of each direction's robust maximum from 0.018 to 0.007. The weight estimate is on
         (weight_estimate_hz 0.5, :meth:`StandingPushRecovery.compensate`): with every mass 10 % off
