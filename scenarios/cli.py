@@ -344,8 +344,8 @@ def _standing_flags(parser) -> None:
                           "step-*)")
     parser.add_argument("--quiet-feet", action="store_true",
                      help="the standing controller's soles kept loaded at every corner, 4 %% of the weight each, "
-                          "and their forces kept from switching (StandingGains.quiet(): chattering 0.02 instead of 0.25-0.32 sideways on HURON; "
-                          "topples from 25 N backward)")
+                          "and their forces kept from switching (StandingGains.quiet(): chattering 0.02 instead of "
+                          "0.25-0.32 sideways on HURON; topples from 25 N backward)")
 
 
 def _with_standing(scenario, **changes):

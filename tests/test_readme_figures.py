@@ -38,13 +38,18 @@ FIGURES = [
 
 @pytest.mark.parametrize("name, robot, figures", FIGURES, ids=[f"{n}-{r}" for n, r, _ in FIGURES])
 def test_the_readme_figures_hold_to_10_percent(name, robot, figures):
-    m = run(get(name).with_options(robot=robot)).metrics
+    m = _assert_figures(run(get(name).with_options(robot=robot)).metrics, figures, f"{name} on {robot}")
+    assert m["steady_state_com_error_m"] < 1e-3  # README: 0.1-0.5 mm
+    assert m["cop_at_edge_s"] == 0.0  # the feet stay flat
+
+
+def _assert_figures(m, figures, where):
+    """Not fallen, and each figure (a metrics key, or a joint's peak torque) within REL of the README's."""
     assert not m["fell"], m["fall_reason"]
     for key, expected in figures.items():
         value = m["peak_torque_nm"][key] if key in m["peak_torque_nm"] else m[key]
-        assert value == pytest.approx(expected, rel=REL), f"{name} on {robot}: {key} {value:.4g}, README {expected}"
-    assert m["steady_state_com_error_m"] < 1e-3  # README: 0.1-0.5 mm
-    assert m["cop_at_edge_s"] == 0.0  # the feet stay flat
+        assert value == pytest.approx(expected, rel=REL), f"{where}: {key} {value:.4g}, README {expected}"
+    return m
 
 
 # the default standing controller's figures (README, "The default standing controller"): scenario,
@@ -60,10 +65,7 @@ DEFAULT_FIGURES = [
 def test_the_default_controllers_readme_figures_hold_to_10_percent(name, robot, figures):
     scenario = dataclasses.replace(get(name).with_options(robot=robot), gains=None)
     assert scenario.standing_gains == StandingGains.momentum_capture()
-    m = run(scenario).metrics
-    assert not m["fell"], m["fall_reason"]
-    for key, expected in figures.items():
-        assert m[key] == pytest.approx(expected, rel=REL), f"{name} on {robot}: {key} {m[key]:.4g}, README {expected}"
+    m = _assert_figures(run(scenario).metrics, figures, f"{name} on {robot}, the default")
     assert m["steady_state_com_error_m"] < 1e-3  # README: 0.77 mm at 4 s (HURON), 0.13 mm (Talos), 0.41 mm at 6 s
     assert m["cop_at_edge_s"] == 0.0 and m["sole_tilt_m"] < 1e-3  # the feet stay flat
 
