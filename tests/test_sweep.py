@@ -95,7 +95,7 @@ def test_the_cli_sweeps_resumes_and_names_a_bad_controller(tmp_path, capsys):
 
 def test_the_ankle_bound_and_the_pictures(tmp_path):
     from scenarios.sweep import maxima
-    from scenarios.sweep_plots import ankle_bound_ns, fig41, polar_plot, survival_maps, with_bounds
+    from scenarios.sweep_plots import ankle_bound_ns, fig41, polar_plot, push_bound_ns, survival_maps, with_bounds
     from wbc.balance import distance_to_edge
 
     square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
@@ -112,11 +112,41 @@ def test_the_ankle_bound_and_the_pictures(tmp_path):
     assert list(summary["robust_maximum_n"]) == [80.0] * 4 and list(summary["first_fall_n"]) == [120.0] * 4
     assert np.allclose(summary["robust_impulse_ns"], 8.0)
     assert summary["of_bound"].iloc[0] == pytest.approx(8.0 / ankle_bound_ns("huron", 0.0))
+    assert summary["of_push_bound"].iloc[0] == pytest.approx(8.0 / push_bound_ns("huron", 0.0, 0.1, 0.1))
     paths = [polar_plot(summary, str(tmp_path / "polar.png")), fig41(summary, str(tmp_path / "fig41.png"))]
     paths += survival_maps(table, str(tmp_path))
     assert all((tmp_path / p.split("/")[-1]).stat().st_size > 1000 for p in paths) and len(paths) == 3
     assert fig41(summary[summary["direction_deg"] != 0.0], str(tmp_path / "none.png")) is None
     assert summary["chattering_max"].isna().all()  # the fake rows have no chattering index
+
+
+def test_the_push_bound_is_where_the_pendulum_with_the_push_moment_stops_being_captured():
+    """push_bound_ns against the moment balance about the support's edge, integrated: a point mass
+    at constant height, its CoP on the edge P from the push's start, d/dt (m z_c ċ) = F z_p − m g d.
+    Just under the bound the CoM stops short of P; just over it, it passes P."""
+    from scenarios.sweep_plots import _stance, ankle_bound_ns, push_bound_ns
+
+    mass, com, _, hip = _stance("huron")
+    height, duration, zc = 0.1, 0.1, com[2]
+    zp = hip + height
+    d0 = ankle_bound_ns("huron", 0.0) / (mass * np.sqrt(9.81 / zc))  # the CoM's distance to the toe edge
+    bound = push_bound_ns("huron", 0.0, height, duration)
+    assert 0.5 * ankle_bound_ns("huron", 0.0) < bound < ankle_bound_ns("huron", 0.0)
+
+    def passes_the_edge(impulse: float) -> bool:
+        force, dt = impulse / duration, 1e-5
+        x, v = -d0, 0.0  # P at the origin
+        for k in range(int(3.0 / dt)):
+            moment = (force * zp if k * dt < duration else 0.0) + mass * 9.81 * x  # about P
+            v += moment / (mass * zc) * dt
+            x += v * dt
+            if x > 0.0:
+                return True
+            if v < 0.0:
+                return False  # stopped short of the edge, falling back
+        return False
+
+    assert not passes_the_edge(0.99 * bound) and passes_the_edge(1.01 * bound)
 
 
 def test_quality_is_the_worst_chattering_well_inside_the_robust_maximum():
