@@ -32,6 +32,15 @@ def _bench(args) -> int:
         path = export_problem(double_support(robots.load("huron", bent_knees=True)), args.export_problem)
         print(f"problem written to {path} (for ../shared/peers/tsid_bench.py and placo_bench.py: PEER_CFG={path})")
         return 0
+    if args.replay:
+        from .replay_bench import format_replay, replay_benchmark
+        from .thesis import get
+
+        if args.rounds < 1:
+            raise ParameterError(f"--rounds must be at least 1, got {args.rounds}")
+        report = replay_benchmark(get(args.replay), args.rounds)
+        print(json.dumps(report, indent=2) if args.json else format_replay(report))
+        return 0
     if args.steps < args.rounds:
         raise ParameterError(f"--steps {args.steps} must be at least --rounds {args.rounds}")
     report = run_benchmark(args.steps, args.backend, args.peer, args.rounds)
@@ -246,6 +255,10 @@ def _run(args) -> int:
         print(f"  warning: {'; '.join(trouble)}")
     times = ", ".join(f"{k.replace('_', ' ')} {v:.0f}" for k, v in m["step_time_us"].items())
     print(f"  per control step (median, us): {times}")
+    if m.get("controller_time_by_phase_us"):
+        phases = ", ".join(f"{k.replace('_', ' ')} {v['median']:.0f} (p99 {v['p99']:.0f})"
+                           for k, v in m["controller_time_by_phase_us"].items())
+        print(f"  controller by phase (median, us): {phases}")
     if out_dir is not None:
         print(f"  metrics, log and plots in {out_dir}/")
     for failure in failed:
@@ -387,6 +400,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="also run PlaCo's DynamicsSolver on the same problem, interleaved in the same process")
     bench.add_argument("--export-problem", metavar="FILE", default=None,
                        help="write the problem as JSON for the peers in ../shared/peers (TSID, PlaCo) and exit")
+    bench.add_argument("--replay", metavar="SCENARIO", default=None,
+                       help="instead: run SCENARIO once, then time its controller on the recorded inputs, --rounds "
+                            "times, per phase of the stepping controller (standing, single, double support)")
     bench.add_argument("--json", action="store_true", help="print the figures as JSON")
     bench.set_defaults(func=_bench)
     sub.add_parser("list", help="the known scenarios").set_defaults(func=_list)

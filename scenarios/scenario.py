@@ -141,15 +141,17 @@ class RunResult:
     joint_names: list[str]
 
 
-def run(scenario: Scenario, viewer=None, on_step=None, log_dir: str | None = None) -> RunResult:
+def run(scenario: Scenario, viewer=None, on_step=None, log_dir: str | None = None, on_control=None) -> RunResult:
     """Simulate a scenario at 1 kHz; stops early when the robot falls.
 
     3D robots run in pybullet; the sagittal model (``robot="huron_sagittal"``)
     runs on its own dynamics (:class:`~wbc.sim.PlanarSim`). ``viewer``, if
     given, is a :class:`~wbc.viewer.MeshcatViewer` of the same robot: it is
     shown a frame whenever one is due at its display rate. ``on_step``, if given, is called
-    with the time after every control step (a progress bar, a memory probe). With ``log_dir``
-    the log streams to memory-mapped ``.npy`` files there (:mod:`.run_log`) instead of memory.
+    with the time after every control step (a progress bar, a memory probe); ``on_control``, with
+    what the controller is given at every control step, (t, q, v, measurement), before it runs (the
+    replay benchmark records them). With ``log_dir`` the log streams to memory-mapped ``.npy`` files
+    there (:mod:`.run_log`) instead of memory.
     """
     robot = (robots.load(scenario.robot) if isinstance(scenario.robot, str)
              else robots.load_robot(scenario.robot, with_geometry=viewer is not None))
@@ -160,11 +162,11 @@ def run(scenario: Scenario, viewer=None, on_step=None, log_dir: str | None = Non
         if any(scenario.ft_noise):
             raise ParameterError(f"{robot.name} has no force/torque sensors to add noise to (its CoP is the "
                                  "simulated ground reaction)")
-        return _simulate(scenario, robot, PlanarSim(robot, dt), dt, viewer, on_step, log_dir)
+        return _simulate(scenario, robot, PlanarSim(robot, dt), dt, viewer, on_step, log_dir, on_control)
     sim = PybulletSim(robot, dt=dt, mu=scenario.mu, ft_noise=scenario.ft_noise, seed=scenario.faults.seed,
                       faults=scenario.faults)
     try:
-        return _simulate(scenario, robot, sim, dt, viewer, on_step, log_dir)
+        return _simulate(scenario, robot, sim, dt, viewer, on_step, log_dir, on_control)
     finally:
         sim.close()
 
@@ -188,7 +190,7 @@ def _frame(controller, sim, scenario: Scenario, q, cop, t, info, in_contact: lis
         hull = balance.support_polygon(np.array(corners))
         support = np.column_stack([hull, np.zeros(len(hull))])
     return Frame(q=q, com=state.com.copy(), com_ref=reference, cop=cop, support=support, forces=forces, push=push,
-                 text=text, markers=dict(info.markers))
+                 text=text, markers=info.marker_points())
 
 
 def support_polygon(robot, q) -> np.ndarray:
@@ -205,7 +207,7 @@ def _ankle_x(robot, state, q0) -> float:
     return float(np.mean([state.frame(f.sole_frame).position[0] for f in robot.feet.values()]))
 
 
-def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_dir) -> RunResult:
+def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_dir, on_control=None) -> RunResult:
     sim.check_pushes(scenario.pushes)
     q0 = robot.nominal_configuration()
     sim.reset(q0)
@@ -252,6 +254,8 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
             break
         cop = measurement.cop
         readings.append((q, v, measurement))
+        if on_control is not None:
+            on_control(t, *readings[0])
         t1 = time.perf_counter()
         try:
             command, info = controller.step(t, *readings[0])

@@ -13,6 +13,10 @@
   swing sole's displacement, lift-off to touchdown), ``duration_s`` (from the step's decision,
   the lift-off ramp included, to touchdown), ``touchdown_error_x_m`` / ``touchdown_error_y_m``
   (where the sole landed minus the last planned foothold).
+* ``controller_time_by_phase_us``: the controller's wall time per control step [µs], median and
+  99th percentile, in each of the stepping controller's phases (``log["phase"]``: standing,
+  single support from the step's decision to touchdown, double support until the standing
+  controller's return), for the phases the run went through.
 * ``foot_slip_m``: the largest horizontal displacement of a sole frame within one interval of
   continuous contact (intervals shorter than ``MIN_CONTACT`` left out): sliding, and
   the sole frame moving when the foot rocks on an edge.
@@ -31,6 +35,7 @@ from wbc.balance import polygon_margin, support_polygon
 
 SETTLED_SPEED = 0.01  # m/s
 MIN_CONTACT = 0.02  # s
+PHASE_NAMES = ("standing", "single_support", "double_support")  # the stepping controller's log["phase"] 0, 1, 2
 
 
 def support_margins(log: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -119,4 +124,17 @@ def compute_step_metrics(log: dict, steps: list[dict], first: float, onset: floa
     records = step_records(steps)
     out.update({"steps_taken": len(steps), "steps": records,
                 "foot_slip_m": foot_slip(t, log["soles"], log["foot_on_ground"])})
+    if "phase" in log:
+        out["controller_time_by_phase_us"] = phase_times(log["phase"], log["time_us"].reshape(-1, 4)[:, 1])
+    return out
+
+
+def phase_times(phase: np.ndarray, controller_us: np.ndarray) -> dict:
+    """Median and 99th percentile [µs] of the controller's time per control step in each phase."""
+    out = {}
+    for code, name in enumerate(PHASE_NAMES):
+        times = controller_us[np.round(phase[:len(controller_us)]) == code]
+        if times.size:
+            out[name] = {"median": round(float(np.median(times)), 1), "p99": round(float(np.percentile(times, 99)), 1),
+                         "steps": int(times.size)}
     return out

@@ -80,8 +80,8 @@ class PointContact(_ContactBase):
         return frame.position[None].copy(), (frame.rotation @ value)[None]
 
     def world_wrench(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        frame = state.frame(self.frame_id)
-        return frame.position.copy(), frame.rotation @ value, np.zeros(3)
+        placement = state.frame_placement(self.frame_id)  # the placement alone: no Jacobian needed
+        return placement.translation.copy(), placement.rotation @ value, np.zeros(3)
 
 
 class PlanarContact(_ContactBase):
@@ -130,8 +130,8 @@ class PlanarContact(_ContactBase):
 
     def world_wrench(self, state: ModelState, value: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The sole's wrench in world axes, about the sole frame's origin (no corner forces needed)."""
-        frame = state.frame(self.frame_id)
-        return frame.position.copy(), frame.rotation @ value[:3], frame.rotation @ value[3:]
+        placement = state.frame_placement(self.frame_id)  # the placement alone: no Jacobian needed
+        return placement.translation.copy(), placement.rotation @ value[:3], placement.rotation @ value[3:]
 
 
 class RigidContact(Constraint):

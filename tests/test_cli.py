@@ -25,6 +25,12 @@ def test_a_stepping_run_reports_its_steps_not_peaks_from_an_ankle_that_moved(tmp
     assert "recovered" in out and "1 step(s): left" in out and "settled over the new support" in out
     assert "from the ankle" not in out and "steady-state CoM error" not in out  # not standing results
     assert "smallest CoP margin to the support of the moment" in out
+    assert "controller by phase (median, us): standing" in out and "single support" in out and "double support" in out
+    metrics = json.loads(next(tmp_path.glob("*/metrics.json")).read_text())
+    phases = metrics["controller_time_by_phase_us"]
+    assert set(phases) == {"standing", "single_support", "double_support"}
+    assert sum(p["steps"] for p in phases.values()) == 3900  # every control step after the metrics' first 0.1 s
+    assert 0.2 < phases["single_support"]["steps"] * 1e-3 < 0.4  # the 0.27 s step
 
 
 def test_the_capture_law_flag_names_itself_in_the_summary(tmp_path, capsys):

@@ -44,6 +44,25 @@ def test_the_planner_steps_only_when_the_damped_cop_leaves_the_support(huron):
     assert when[0] == pytest.approx(expected) and when[1] == pytest.approx(0.0, abs=1e-9)
 
 
+def test_one_sole_polygon_is_its_rectangle_counter_clockwise(huron):
+    """The planner's single-sole polygon skips the hull: the same points as the hull of its corners, in
+    counter-clockwise order, for a sole turned and tilted (an ankle rolled 0.2 rad, the base yawed)."""
+    from wbc.balance import polygon_centroid, polygon_margin, support_polygon
+
+    planner = StepPlanner(huron, PlannerGains(), 0.3)
+    q, v = _qv(huron, [0.0, 0.0, 0.0])
+    q[3:7] = pin.Quaternion(pin.utils.rotate("z", 0.7)).coeffs()
+    q[7 + huron.joint_names.index("r_ankle_roll")] += 0.2
+    state = ModelState(huron).update(q, v)
+    for side in huron.feet:
+        fast = planner.polygon(state, [side], 0.01)
+        placement = state.frame_placement(planner.sole_frames[side])
+        hull = support_polygon(planner._corners(side, 0.01) @ placement.rotation.T + placement.translation)
+        assert sorted(map(tuple, np.round(fast, 12))) == sorted(map(tuple, np.round(hull, 12)))
+        assert polygon_centroid(fast) == pytest.approx(polygon_centroid(hull))
+        assert polygon_margin(polygon_centroid(hull), fast) > 0  # counter-clockwise: inside is positive
+
+
 def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
     planner = StepPlanner(huron, PlannerGains(planner="momentum"), 0.3)  # the foothold at Eq. 63-64's CoP
     loads = {"left": 150.0, "right": 210.0}

@@ -108,12 +108,12 @@ def support_polygon(points: np.ndarray) -> np.ndarray:
     """The convex hull (counter-clockwise, x y) of ground contact points (k x 2 or k x 3).
 
     Andrew's monotone chain, written here because the planner asks for it every control step
-    on 4 or 8 sole corners, where scipy's ``ConvexHull`` (Qhull) takes 28 µs a call and this 14 µs.
-    Collinear points are left out of the hull."""
+    on 4 or 8 sole corners, where scipy's ``ConvexHull`` (Qhull) takes 6 times as long (8 points,
+    2026-12-21: 83 µs against 12 µs on a slow machine). Collinear points are left out of the hull."""
     xy = np.asarray(points, float)[:, :2]
     if len(xy) < 3:
         raise StateError(f"a support polygon needs at least 3 points, got {len(xy)}")
-    ordered = sorted(map(tuple, xy))
+    ordered = sorted(xy.tolist())  # plain floats: no numpy scalars in the loops below
 
     def cross(o, a, b) -> float:
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
@@ -170,8 +170,9 @@ def distance_to_edge(point: np.ndarray, direction: np.ndarray, polygon: np.ndarr
     return best
 
 
-def _edges(polygon: np.ndarray) -> list[tuple[tuple[float, float], tuple[float, float]]]:
-    corners = [(float(x), float(y)) for x, y in np.asarray(polygon, float)[:, :2]]
+def _edges(polygon: np.ndarray) -> list:
+    """The polygon's edges as pairs of corners [x, y] (plain floats: ``tolist`` once, no numpy scalars)."""
+    corners = np.asarray(polygon, float)[:, :2].tolist()
     return list(zip(corners, corners[1:] + corners[:1]))
 
 
@@ -193,19 +194,26 @@ def polygon_margin(point: np.ndarray, polygon: np.ndarray) -> float:
     overhead made it 2.5 times slower, and the planner asks every control step.)"""
     px, py = float(point[0]), float(point[1])
     edges = _edges(polygon)
-    inside = math.inf
-    for (ax, ay), (bx, by) in edges:  # signed distance to each edge's line, > 0 on its left (inside)
-        ex, ey = bx - ax, by - ay
-        inside = min(inside, (ex * (py - ay) - ey * (px - ax)) / math.hypot(ex, ey))
+    inside = _inside_distance(px, py, edges)
     if inside >= 0:
         return inside
     return -_nearest_on_boundary(px, py, edges)[0]
 
 
+def _inside_distance(px: float, py: float, edges) -> float:
+    """The smallest signed distance from (px, py) to the edges' lines, > 0 on their left (inside)."""
+    inside = math.inf
+    for (ax, ay), (bx, by) in edges:
+        ex, ey = bx - ax, by - ay
+        inside = min(inside, (ex * (py - ay) - ey * (px - ax)) / math.hypot(ex, ey))
+    return inside
+
+
 def nearest_in_polygon(point: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     """The point of a convex counter-clockwise polygon nearest to ``point`` (x, y): the point itself
     when inside, else its projection on the boundary."""
-    p = np.array(point[:2], float)
-    if polygon_margin(p, polygon) >= 0:
-        return p
-    return np.array(_nearest_on_boundary(p[0], p[1], _edges(polygon))[1])
+    px, py = float(point[0]), float(point[1])
+    edges = _edges(polygon)
+    if _inside_distance(px, py, edges) >= 0:
+        return np.array([px, py])
+    return np.array(_nearest_on_boundary(px, py, edges)[1])

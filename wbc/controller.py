@@ -12,6 +12,7 @@ any controller through this protocol.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -74,13 +75,19 @@ class StepInfo:
     ``values``: named scalars logged every step (NaN where they do not apply);
     a controller logs the same names every step, its :attr:`Controller.log_names`.
     ``com_reference``: the CoM reference [m] (None: none). ``markers``: named points
-    and curves (k x 3, world) for the viewer, e.g. a planned foothold.
+    and curves (k x 3, world) for the viewer, e.g. a planned foothold; or a function of no
+    argument that returns them, called only when a viewer draws this step (:meth:`marker_points`),
+    so that a run without one does not pay for them.
     """
 
     solution: Solution | None
     values: dict[str, float]
     com_reference: np.ndarray | None = None
-    markers: dict[str, np.ndarray] = field(default_factory=dict)
+    markers: dict[str, np.ndarray] | Callable[[], dict[str, np.ndarray]] = field(default_factory=dict)
+
+    def marker_points(self) -> dict[str, np.ndarray]:
+        """The markers of this step (computed now if :attr:`markers` is a function)."""
+        return dict(self.markers() if callable(self.markers) else self.markers)
 
 
 class Controller(ABC):

@@ -23,6 +23,7 @@ first point, after its end its last one, with zero rate.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -176,10 +177,18 @@ class GaussianSwing:
         (end,) = _points(end, size=3)
         tau = t - self.t0
         if tau <= 0.0:
-            return GaussianSwing(self.start, end, self.duration, self.height, self.width, self.t0)
+            return self._between(self.start, end)
         if tau >= self.duration:
-            return GaussianSwing(end, end, self.duration, self.height, self.width, self.t0)
+            return self._between(end, end)
         share = (self._integral(tau) - self._g0 * tau) / self._total
         baseline = self.start + (self.end - self.start) * share
-        start = (baseline - end * share) / (1.0 - share)
-        return GaussianSwing(start, end, self.duration, self.height, self.width, self.t0)
+        return self._between((baseline - end * share) / (1.0 - share), end)
+
+    def _between(self, start: np.ndarray, end: np.ndarray) -> "GaussianSwing":
+        """This swing between other (finite) ends: its timing, and what follows from it alone, kept
+        rather than computed and checked again (the stepping controller re-plans every control step
+        of the swing's first half)."""
+        swing = copy.copy(self)
+        object.__setattr__(swing, "start", start)
+        object.__setattr__(swing, "end", end)
+        return swing

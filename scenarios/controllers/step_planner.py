@@ -138,7 +138,11 @@ class StepPlanner:
             for side in sides:
                 placement = state.frame_placement(self.sole_frames[side])
                 corners.append(self._corners(side, margin) @ placement.rotation.T + placement.translation)
-            polygon = self._polygons[key] = support_polygon(np.vstack(corners))
+            if len(corners) == 1 and placement.rotation[2, 2] > 0:  # one sole facing down: its rectangle,
+                polygon = corners[0][::-1, :2]  # counter-clockwise, is its own hull (no hull to compute)
+            else:
+                polygon = support_polygon(np.vstack(corners))
+            self._polygons[key] = polygon
         return polygon
 
     def _corners(self, side: str, margin: float) -> np.ndarray:
@@ -224,9 +228,9 @@ class StepPlanner:
             centre = np.array(where, float)
         else:
             centre = self.predicted_capture(state, stance, capture, remaining)
-        centre[0] = np.clip(centre[0], stance_centre[0] - g.max_step, stance_centre[0] + g.max_step)
+        centre[0] = min(max(centre[0], stance_centre[0] - g.max_step), stance_centre[0] + g.max_step)
         side = 1.0 if swing == "left" else -1.0
-        lateral = np.clip(side * (centre[1] - stance_centre[1]), width, max(width, g.max_width))
+        lateral = min(max(side * (centre[1] - stance_centre[1]), width), max(width, g.max_width))
         centre[1] = stance_centre[1] + side * lateral
         foothold = np.array([centre[0], centre[1], 0.0]) - self._centre(state, swing)
         foothold[2] = stance_position[2]

@@ -49,6 +49,7 @@ reason as the standing controller's trunk feedback).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -71,6 +72,8 @@ SINGLE_SUPPORT_COM = ("capture", "hold", "bezier")
 SWING_MODES = ("frame", "ik")
 LATE_DEPTH = 0.03  # m: how much further down a late swing reference goes
 PHASES = {"standing": 0, "swing": 1, "landing": 2}
+ZERO3 = np.zeros(3)
+NAN3 = np.full(3, np.nan)
 
 
 @dataclass(frozen=True)
@@ -370,7 +373,8 @@ class Swing(Phase):
             remaining = g.step_duration - elapsed
             foothold, midpoint = ctrl.planner.foothold(s.state, plan.swing, plan.stance, plan.width, remaining)
             self.swing = self.swing.retarget(self._target(foothold, g), t)
-            self.path = replace(self.path, end=midpoint)
+            if g.single_support_com == "bezier":  # the path is the CoM's reference only then
+                self.path = replace(self.path, end=midpoint)
             self.plan = plan = replace(plan, foothold=foothold, midpoint=midpoint)
             ctrl.steps[-1]["planned"] = foothold.copy()
         if s.swing_task is not None:
@@ -384,7 +388,8 @@ class Swing(Phase):
             if g.swing == "ik":
                 s.swing_task.set_reference(*ctrl.swing_ik.reference(pin.SE3(self.rotation, p), q))
             else:
-                s.swing_task.set_reference(pin.SE3(self.rotation, p), np.r_[dp, np.zeros(3)], np.r_[ddp, np.zeros(3)])
+                s.swing_task.set_reference(pin.SE3(self.rotation, p), np.concatenate((dp, ZERO3)),
+                                           np.concatenate((ddp, ZERO3)))
         solution = s.solve(t)
         height = s.state.frame_placement(ctrl.planner.sole_frames[plan.swing]).translation[2] - plan.foothold[2]
         landed = (elapsed >= g.touchdown_window * g.step_duration and height < g.touchdown_height
@@ -516,31 +521,34 @@ class SteppingRecovery(Controller):
                     "when_cop_x": when[0], "when_cop_y": when[1], "where_cop_x": where[0], "where_cop_y": where[1],
                     "capture_x": capture[0], "capture_y": capture[1],
                     "capture_margin": values.get("capture_margin", np.nan)})
-        reference = np.full(3, np.nan)
         stepping = isinstance(current, (Swing, Landing))
-        target = self.stepping.cop_target if stepping else np.full(2, np.nan)
+        target = self.stepping.cop_target if stepping else NAN3
         out.update({"cop_target_x": target[0], "cop_target_y": target[1]})
         # what the QP's contact forces do while it steps: their CoP, and the CMP the capture point
         # diverges from (NaN standing, without support, or when the QP failed and its last forces are
         # held; 31 us a step)
-        force, cop = (solution.contact_resultant() if stepping and solution is not None and solution.ok
-                      else (np.zeros(3), np.full(3, np.nan)))
-        cmp = centroidal_moment_pivot(state.com, force)
+        if stepping and solution is not None and solution.ok:
+            force, cop = solution.contact_resultant()
+            cmp = centroidal_moment_pivot(state.com, force)
+        else:
+            cop = cmp = NAN3
         out.update({"qp_cop_x": cop[0], "qp_cop_y": cop[1], "qp_cmp_x": cmp[0], "qp_cmp_y": cmp[1]})
-        markers = {"capture": np.array([[capture[0], capture[1], 0.0]])}
-        com_reference = None
-        if stepping:
-            plan = current.plan
-            markers["foothold"] = plan.foothold[None]
-            markers["cop_target"] = np.array([[target[0], target[1], 0.0]])
-            if self.gains.single_support_com == "bezier":
-                markers["com_path"] = self._sampled("com_path", current.path)
-            markers["swing_path"] = self._sampled("swing_path", current.swing.swing if isinstance(current, Landing)
-                                                  else current.swing)
-            com_reference = self.stepping.linear.position.copy()
-            if isinstance(current, Swing):
-                reference = current.reference.copy()
+        reference = current.reference if isinstance(current, Swing) else NAN3
         out.update({"swing_ref_x": reference[0], "swing_ref_y": reference[1], "swing_ref_z": reference[2]})
-        if com_reference is None and isinstance(self.phase, Standing):
-            com_reference = self.phase.controller.com_reference.copy()
+        if stepping:
+            com_reference = self.stepping.linear.position.copy()
+            swing = current.swing.swing if isinstance(current, Landing) else current.swing
+            markers = functools.partial(self._markers, capture.copy(), current.plan.foothold.copy(), target.copy(),
+                                        swing, current.path)
+        else:
+            com_reference = self.phase.controller.com_reference.copy() if isinstance(self.phase, Standing) else None
+            markers = {"capture": np.array([[capture[0], capture[1], 0.0]])}
         return StepInfo(solution, out, com_reference, markers)
+
+    def _markers(self, capture, foothold, target, swing, path) -> dict[str, np.ndarray]:
+        """The viewer's markers while stepping (computed only when a viewer draws the step)."""
+        markers = {"capture": np.array([[capture[0], capture[1], 0.0]]), "foothold": foothold[None],
+                   "cop_target": np.array([[target[0], target[1], 0.0]]), "swing_path": self._sampled("swing_path", swing)}
+        if self.gains.single_support_com == "bezier":
+            markers["com_path"] = self._sampled("com_path", path)
+        return markers

@@ -97,8 +97,9 @@ class _Slacked:
             self.K[m:, n:] = -np.eye(ms)
             self.lower, self.upper = np.empty(m + ms), np.empty(m + ms)
             self.sense = np.concatenate([sense, np.zeros(ms, dtype=sense.dtype)])
+            self._slack_weights = self.H.reshape(-1)[n * (n + ms + 1)::n + ms + 1]  # a view: the slacks' diagonal
         self.H[:n, :n] = H
-        self.H[range(n, n + ms), range(n, n + ms)] = soft.weights
+        self._slack_weights[:] = soft.weights
         self.g[:n] = g
         self.K[:m, :n] = K
         self.K[m:, :n] = soft.A

@@ -1,0 +1,40 @@
+"""The replay benchmark: a run's recorded controller inputs given to fresh controllers make the
+run's torques again, and the timings are split by the stepping controller's phases."""
+
+import numpy as np
+import pytest
+
+from scenarios import Scenario
+from scenarios.replay_bench import format_replay, replay_benchmark
+from scenarios.step_metrics import phase_times
+from wbc.sim import Push
+
+
+def test_phase_times_split_the_controller_times_by_phase():
+    phase = np.array([0, 0, 1, 1, 1, 2, 0], float)
+    times = np.array([10.0, 30.0, 100.0, 200.0, 300.0, 50.0, 20.0])
+    out = phase_times(phase, times)
+    assert out["standing"]["median"] == 20.0 and out["standing"]["steps"] == 3
+    assert out["single_support"]["median"] == 200.0 and out["single_support"]["p99"] == pytest.approx(298.0)
+    assert out["double_support"] == {"median": 50.0, "p99": 50.0, "steps": 1}
+
+
+def test_a_stepping_replay_makes_the_runs_torques_in_every_phase():
+    scenario = Scenario("replay-step", robot="huron_bent", controller="stepping", duration=1.0,
+                        pushes=(Push((150.0, 0.0, 0.0), start=0.2, duration=0.1),))
+    report = replay_benchmark(scenario, rounds=2)
+    assert report["torque_deviation"] == 0.0 and not report["fell"] and report["control_steps"] == 1000
+    phases = report["phases"]
+    assert set(phases) == {"standing", "single_support", "double_support"}
+    assert sum(p["steps"] for p in phases.values()) == 1000
+    for entry in phases.values():
+        assert len(entry["round_medians_us"]) == 2 and 0 < entry["best_median_us"] <= entry["p99_us"]
+    assert "single support" in format_replay(report)
+    with pytest.raises(ValueError, match="rounds"):
+        replay_benchmark(scenario, rounds=0)
+
+
+def test_a_controller_without_phases_is_timed_as_one():
+    report = replay_benchmark(Scenario("replay-quiet", duration=0.2), rounds=1)
+    assert report["torque_deviation"] == 0.0 and set(report["phases"]) == {"all"}
+    assert report["phases"]["all"]["steps"] == 200
