@@ -1,7 +1,12 @@
 """Metrics that hold when the feet move, per axis (x and y, world frame):
 
 * ``support_margin_min_m``: the smallest signed distance of the measured CoP to the support
-  polygon of the moment (the soles on the ground; positive inside), after the first push.
+  polygon of the moment (the soles on the ground; positive inside), after the first push, where
+  the ankle sensors and the ground agree on which feet are down, no foot has landed or lifted
+  in the last ``MIN_CONTACT`` (at an impact the landing foot's sensor reads its own deceleration:
+  in ``step-forward-150N`` a sensor CoP 37 cm outside the one sole pybullet had on the ground,
+  while the landing foot bounced) and the feet carry at least ``MIN_LOAD`` of the weight they
+  carried before the push (a CoP from a few newtons is the sensors' error over a small force).
   ``com_outside_support_s``: time the CoM's ground projection spent outside that polygon.
 * ``settled_x_s`` / ``settled_y_s``: from the onset of the last push to the first instant after
   which the CoM stays inside the support polygon and its speed along that axis stays below
@@ -35,6 +40,7 @@ from wbc.balance import polygon_margin, support_polygon
 
 SETTLED_SPEED = 0.01  # m/s
 MIN_CONTACT = 0.02  # s
+MIN_LOAD = 0.2  # of the weight: below it the measured CoP is left out of the support margin
 PHASE_NAMES = ("standing", "single_support", "double_support")  # the stepping controller's log["phase"] 0, 1, 2
 
 
@@ -57,6 +63,16 @@ def support_margins(log: dict) -> tuple[np.ndarray, np.ndarray]:
         cop_margin[i] = polygon_margin(cop[i], polygon)
         com_margin[i] = polygon_margin(com[i], polygon)
     return cop_margin, com_margin
+
+
+def steady_contacts(t: np.ndarray, on_ground: np.ndarray, sensed: np.ndarray) -> np.ndarray:
+    """Per sample, whether the sensors' contact flags equal the ground's and no foot's ground contact
+    changed in the last ``MIN_CONTACT`` seconds (samples x feet flags)."""
+    ground, contact = on_ground > 0.5, sensed > 0.5
+    changed = np.zeros(len(t), bool)
+    changed[1:] = np.any(ground[1:] != ground[:-1], axis=1)
+    last_change = np.maximum.accumulate(np.where(changed, t, -np.inf)) if len(t) else t
+    return np.all(ground == contact, axis=1) & (t - last_change >= MIN_CONTACT)
 
 
 def settling_times(t: np.ndarray, com_velocity: np.ndarray, com_margin: np.ndarray, onset: float) -> dict:
@@ -108,7 +124,10 @@ def compute_step_metrics(log: dict, steps: list[dict], first: float, onset: floa
     """The metrics of the module docstring from a run's log (after the settling time is cut)."""
     t = log["t"]
     cop_margin, com_margin = support_margins(log)
-    after = (t >= first) & np.isfinite(cop_margin)
+    load = np.sum(log["foot_fz"] * (log["foot_contact"] > 0.5), axis=1)
+    weight = float(np.median(load[t < first])) if (t < first).any() else float(np.median(load))
+    after = ((t >= first) & np.isfinite(cop_margin) & (load >= MIN_LOAD * weight)
+             & steady_contacts(t, log["foot_on_ground"], log["foot_contact"]))
     dt = t[1] - t[0] if t.size > 1 else 0.0
     start = np.argmax(t >= first) if (t >= first).any() else 0
     out = {

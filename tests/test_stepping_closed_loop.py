@@ -66,6 +66,21 @@ def test_support_margins_follow_the_feet_on_the_ground():
     assert np.isnan(cop_margin[2]) and np.isnan(com_margin[2])  # no foot on the ground
 
 
+def test_the_support_margin_leaves_out_impacts_and_what_the_sensors_disagree_on():
+    from scenarios.step_metrics import MIN_CONTACT, steady_contacts
+
+    t = np.arange(0.0, 0.2, 0.001)
+    ground = np.ones((t.size, 2))
+    ground[t < 0.1, 0] = 0.0  # the left foot lands at 0.1 s
+    sensed = ground.copy()
+    sensed[(t >= 0.15) & (t < 0.16), 1] = 0.0  # the right sensor misses its contact for 10 ms
+    ok = steady_contacts(t, ground, sensed)
+    assert ok[t < 0.1].all()  # single support, both agree, no change yet
+    assert not ok[(t >= 0.1) & (t < 0.1 + MIN_CONTACT - 1e-9)].any()  # the impact's 20 ms
+    assert ok[(t >= 0.1 + MIN_CONTACT) & (t < 0.15)].all()
+    assert not ok[(t >= 0.15) & (t < 0.16)].any() and ok[t >= 0.16].all()
+
+
 def test_settling_time_per_axis_and_foot_slip():
     t = np.arange(0, 3.0, 0.01)
     velocity = np.zeros((t.size, 3))
