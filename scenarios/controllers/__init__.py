@@ -26,7 +26,16 @@ def _lqr(scenario, robot, dt, stephens=False):
 
 
 def _momentum_label(scenario) -> str:
-    g = scenario.standing_gains
+    return _standing_label(scenario.standing_gains, scenario.approach, scenario.solver)
+
+
+def _stepping_label(scenario) -> str:
+    gains = scenario.stepping or SteppingGains()
+    return f"stepping, standing phases {_standing_label(gains.standing, scenario.approach, 'hqp')}"
+
+
+def _standing_label(g: StandingGains, approach: int, solver: str) -> str:
+    """The standing controller's gains in words (the run's summary names its controller so)."""
     axes = [name for name, law in (("L_x", g.linear), ("L_y", g.lateral)) if law == "capture"]
     law = ", L_x damped" if g.linear == "damping" else ""
     if axes:
@@ -35,15 +44,15 @@ def _momentum_label(scenario) -> str:
     feet = f", sole corners loaded to {100 * g.min_corner_load:g} % of the weight" if g.min_corner_load > 0 else ""
     feet += ", forces pulled to the last step's" if g.force_rate_weight > 0 else ""
     feet += f", weight estimated at {g.weight_estimate_hz:g} Hz" if g.weight_estimate_hz > 0 else ""
-    approach = f"approach {scenario.approach}, " if g.uses_approach else ""
-    return f"{approach}solver {scenario.solver}{law}{feet}"
+    approach = f"approach {approach}, " if g.uses_approach else ""
+    return f"{approach}solver {solver}{law}{feet}"
 
 
 register_controller("momentum", _momentum, _momentum_label)
 register_controller("lqr", _lqr, "joint-space LQR")
 register_controller("stephens", lambda s, r, dt: _lqr(s, r, dt, stephens=True), "Stephens integral CoP control")
 register_controller("stepping", lambda s, r, dt: SteppingRecovery(r, s.stepping, s.approach, s.mu, dt),
-                    lambda s: f"stepping, approach {s.approach}")
+                    _stepping_label)
 
 __all__ = ["CONTROLLERS", "JointSpaceLQR", "LqrGains", "StandingGains", "StandingPushRecovery", "SteppingGains",
            "SteppingRecovery", "build_controller", "controller_names", "register_controller"]

@@ -4,9 +4,9 @@ references, and the QP of Eq. 65–71 over contacts that come and go.
 Status (6 s runs, 25 N apart; the README's table has the sweep and the capturability bound beside
 it): on bent-knee HURON it steps and stands at 125–200 N forward (standing alone falls at 138 N)
 and 75–100 N backward (77 N), but not at 225 N forward, the issue's goal; on Talos legs at
-125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid (2 N at the edge)
-every push stands up to 202 N forward and 93.5 N backward on HURON, and up to 260.25 N forward on
-Talos legs. What stops HURON: in single support the
+125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid (2 N at the edge,
+2026-12-21) every push stands up to 185.25 N forward and 68.5 N backward on HURON, and up to 225 N
+forward on Talos legs. What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
@@ -137,7 +137,15 @@ class SteppingGains:
     ``swing_components`` its components), ``"ik"`` gives the swing leg's joints references from
     inverse kinematics (:mod:`.swing_ik`, the thesis's way), tracked by a joint task with the
     same gain ``swing_kp`` and weight ``w_swing``. ``planner``:
-    :class:`PlannerGains`; ``standing``: the standing controller's gains.
+    :class:`PlannerGains`; ``standing``: the standing controller's gains, the thesis's Table 3
+    (``StandingGains()``). The project's default standing controller
+    (:meth:`StandingGains.momentum_capture`, ``--momentum-capture``) in the standing phases was
+    measured and not kept (``wbc maxpush``, 6.25 N grid, 2 N at the edge, 3 s after the push, and
+    6 s runs 25 N apart, 2026-12-21): robust maxima higher forward (bent-knee HURON 193.5 against
+    185.25 N, Talos legs 254 against 225 N) and backward (HURON 108.25 against 68.5 N, where Table
+    3's feet rocked at 68.75 N and it fell at the rebound), but sideways it steps where Table 3 stands
+    and falls (HURON 100–200 N to the left, Table 3 standing 100 and 125 N without a step; Talos 225
+    and 250 N); without its weight estimate, which restarts at each landing, HURON still falls at 125 N.
     """
 
     step_duration: float = 0.3
