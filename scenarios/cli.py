@@ -36,8 +36,6 @@ def _bench(args) -> int:
         from .replay_bench import format_replay, replay_benchmark
         from .thesis import get
 
-        if args.rounds < 1:
-            raise ParameterError(f"--rounds must be at least 1, got {args.rounds}")
         report = replay_benchmark(get(args.replay), args.rounds)
         print(json.dumps(report, indent=2) if args.json else format_replay(report))
         return 0
@@ -244,9 +242,10 @@ def _run(args) -> int:
                           for s in m["steps"])
         print(f"  {m['steps_taken']} step(s): {steps}")
         print(f"  settled over the new support after x {rx} s, y {ry} s; largest foot slip {m['foot_slip_m'] * 1e3:.0f} mm")
+        margin = m["support_margin_min_m"]
         print(f"  the CoM travelled {m['com_travel_x_m']:+.2f}, {m['com_travel_y_m']:+.2f} m; smallest CoP margin to the "
-              f"support of the moment {m['support_margin_min_m'] * 1e3:+.0f} mm (negative: outside it); real-time factor "
-              f"{_number(m['real_time_factor'], '.2f')}")
+              f"support of the moment {_number(None if margin is None else margin * 1e3, '+.0f')} mm (negative: "
+              f"outside it); real-time factor {_number(m['real_time_factor'], '.2f')}")
     trouble = [f"{m[key]} {what}" for key, what in (
         ("qp_fallbacks", "control steps held the last torques (a failed QP)"),
         ("qp_partial_steps", "kept only the levels above a failed one"),

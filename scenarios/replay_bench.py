@@ -20,20 +20,23 @@ import time
 import numpy as np
 
 import robots
+from wbc.errors import ParameterError
 
 from .controllers import build_controller
 from .scenario import Scenario, run
 from .step_metrics import PHASE_NAMES
 
 
-def replay_benchmark(scenario: Scenario, rounds: int = 5) -> dict:
+def replay_benchmark(scenario: Scenario, rounds: int = 6) -> dict:
     """Time the controller of ``scenario`` on its recorded inputs, ``rounds`` times; figures in µs."""
     if rounds < 1:
-        raise ValueError(f"rounds must be at least 1, got {rounds}")
+        raise ParameterError(f"rounds must be at least 1, got {rounds}")
     inputs: list = []
     result = run(scenario, on_control=lambda t, q, v, m: inputs.append((t, q.copy(), v.copy(), m)))
+    inputs = inputs[:len(result.log["t"])]  # a step whose controller raised is in no log: not replayed
     robot = (robots.load(scenario.robot) if isinstance(scenario.robot, str) else robots.load_robot(scenario.robot))
-    logged = result.log["tau"]
+    delay = scenario.faults.control_delay  # the log's torques are the commands that many steps late
+    logged = result.log["tau"][delay:]
     times = np.empty((rounds, len(inputs)))
     phases = np.zeros(len(inputs), int)
     deviation = 0.0

@@ -71,8 +71,8 @@ def steady_contacts(t: np.ndarray, on_ground: np.ndarray, sensed: np.ndarray) ->
     ground, contact = on_ground > 0.5, sensed > 0.5
     changed = np.zeros(len(t), bool)
     changed[1:] = np.any(ground[1:] != ground[:-1], axis=1)
-    last_change = np.maximum.accumulate(np.where(changed, t, -np.inf)) if len(t) else t
-    return np.all(ground == contact, axis=1) & (t - last_change >= MIN_CONTACT)
+    last_change = np.maximum.accumulate(np.where(changed, t, -np.inf))
+    return np.all(ground == contact, axis=1) & (t - last_change >= MIN_CONTACT - 1e-9)  # 20 samples at 1 kHz
 
 
 def settling_times(t: np.ndarray, com_velocity: np.ndarray, com_margin: np.ndarray, onset: float) -> dict:
@@ -125,7 +125,7 @@ def compute_step_metrics(log: dict, steps: list[dict], first: float, onset: floa
     t = log["t"]
     cop_margin, com_margin = support_margins(log)
     load = np.sum(log["foot_fz"] * (log["foot_contact"] > 0.5), axis=1)
-    weight = float(np.median(load[t < first])) if (t < first).any() else float(np.median(load))
+    weight = float(np.median(load[t < first])) if (t < first).any() else float(np.max(load, initial=0.0))
     after = ((t >= first) & np.isfinite(cop_margin) & (load >= MIN_LOAD * weight)
              & steady_contacts(t, log["foot_on_ground"], log["foot_contact"]))
     dt = t[1] - t[0] if t.size > 1 else 0.0

@@ -1,12 +1,16 @@
 """The replay benchmark: a run's recorded controller inputs given to fresh controllers make the
 run's torques again, and the timings are split by the stepping controller's phases."""
 
+import json
+
 import numpy as np
 import pytest
 
-from scenarios import Scenario
+from scenarios import Scenario, run
+from scenarios.cli import main
 from scenarios.replay_bench import format_replay, replay_benchmark
 from scenarios.step_metrics import phase_times
+from wbc.errors import ParameterError
 from wbc.sim import Push
 
 
@@ -30,7 +34,7 @@ def test_a_stepping_replay_makes_the_runs_torques_in_every_phase():
     for entry in phases.values():
         assert len(entry["round_medians_us"]) == 2 and 0 < entry["best_median_us"] <= entry["p99_us"]
     assert "single support" in format_replay(report)
-    with pytest.raises(ValueError, match="rounds"):
+    with pytest.raises(ParameterError, match="rounds"):
         replay_benchmark(scenario, rounds=0)
 
 
@@ -38,3 +42,39 @@ def test_a_controller_without_phases_is_timed_as_one():
     report = replay_benchmark(Scenario("replay-quiet", duration=0.2), rounds=1)
     assert report["torque_deviation"] == 0.0 and set(report["phases"]) == {"all"}
     assert report["phases"]["all"]["steps"] == 200
+
+
+class _Collector:
+    """A viewer that keeps the markers of every frame it is shown."""
+
+    def __init__(self):
+        self.markers = []
+
+    def set_support_polygon(self, polygon):
+        pass
+
+    def due(self, t):
+        return True
+
+    def show(self, t, frame):
+        self.markers.append(set(frame.markers))
+
+
+def test_the_stepping_markers_reach_a_viewer_in_every_phase_and_the_label_names_the_standing_phases():
+    scenario = Scenario("markers", robot="huron_bent", controller="stepping", duration=0.8,
+                        pushes=(Push((150.0, 0.0, 0.0), start=0.2, duration=0.1),))
+    assert scenario.label() == "stepping, standing phases approach 2, solver hqp"
+    viewer = _Collector()
+    run(scenario, viewer=viewer)
+    kinds = {frozenset(m) for m in viewer.markers}
+    assert frozenset({"capture"}) in kinds  # standing
+    assert frozenset({"capture", "foothold", "cop_target", "swing_path"}) in kinds  # stepping
+
+
+def test_the_replay_command_prints_its_figures(capsys):
+    assert main(["bench", "--replay", "quiet-standing", "--rounds", "1", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["scenario"] == "quiet-standing" and report["torque_deviation"] == 0.0
+    assert report["phases"]["all"]["steps"] == 3000
+    assert main(["bench", "--replay", "quiet-standing", "--rounds", "0"]) == 2
+    assert "rounds must be at least 1" in capsys.readouterr().err

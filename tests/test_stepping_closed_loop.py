@@ -76,8 +76,8 @@ def test_the_support_margin_leaves_out_impacts_and_what_the_sensors_disagree_on(
     sensed[(t >= 0.15) & (t < 0.16), 1] = 0.0  # the right sensor misses its contact for 10 ms
     ok = steady_contacts(t, ground, sensed)
     assert ok[t < 0.1].all()  # single support, both agree, no change yet
-    assert not ok[(t >= 0.1) & (t < 0.1 + MIN_CONTACT - 1e-9)].any()  # the impact's 20 ms
-    assert ok[(t >= 0.1 + MIN_CONTACT) & (t < 0.15)].all()
+    assert np.count_nonzero(~ok[(t >= 0.1) & (t < 0.15)]) == 20  # the impact's 20 ms, 20 samples
+    assert ok[(t >= 0.1 + MIN_CONTACT - 1e-9) & (t < 0.15)].all()
     assert not ok[(t >= 0.15) & (t < 0.16)].any() and ok[t >= 0.16].all()
 
 

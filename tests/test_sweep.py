@@ -113,6 +113,9 @@ def test_the_ankle_bound_and_the_pictures(tmp_path):
     assert np.allclose(summary["robust_impulse_ns"], 8.0)
     assert summary["of_bound"].iloc[0] == pytest.approx(8.0 / ankle_bound_ns("huron", 0.0))
     assert summary["of_push_bound"].iloc[0] == pytest.approx(8.0 / push_bound_ns("huron", 0.0, 0.1, 0.1))
+    other = maxima(table).assign(height_m=0.2, duration_s=0.15)  # height and duration not swapped
+    assert with_bounds(other)["push_bound_ns"].iloc[0] == pytest.approx(push_bound_ns("huron", 0.0, 0.2, 0.15))
+    assert push_bound_ns("huron", 0.0, 0.2, 0.15) != pytest.approx(push_bound_ns("huron", 0.0, 0.15, 0.2))
     paths = [polar_plot(summary, str(tmp_path / "polar.png")), fig41(summary, str(tmp_path / "fig41.png"))]
     paths += survival_maps(table, str(tmp_path))
     assert all((tmp_path / p.split("/")[-1]).stat().st_size > 1000 for p in paths) and len(paths) == 3

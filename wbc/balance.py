@@ -108,7 +108,7 @@ def support_polygon(points: np.ndarray) -> np.ndarray:
     """The convex hull (counter-clockwise, x y) of ground contact points (k x 2 or k x 3).
 
     Andrew's monotone chain, written here because the planner asks for it every control step
-    on 4 or 8 sole corners, where scipy's ``ConvexHull`` (Qhull) takes 6 times as long (8 points,
+    on 4 or 8 sole corners, where scipy's ``ConvexHull`` (Qhull) takes 7 times as long (8 points,
     2026-12-21: 83 µs against 12 µs on a slow machine). Collinear points are left out of the hull."""
     xy = np.asarray(points, float)[:, :2]
     if len(xy) < 3:

@@ -178,9 +178,9 @@ class GaussianSwing:
         tau = t - self.t0
         if tau <= 0.0:
             return self._between(self.start, end)
-        if tau >= self.duration:
-            return self._between(end, end)
         share = (self._integral(tau) - self._g0 * tau) / self._total
+        if tau >= self.duration or share > 1.0 - 1e-9:
+            return self._between(end, end)
         baseline = self.start + (self.end - self.start) * share
         return self._between((baseline - end * share) / (1.0 - share), end)
 

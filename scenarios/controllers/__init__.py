@@ -7,7 +7,7 @@
 from .lqr import JointSpaceLQR, LqrGains
 from .registry import CONTROLLERS, build_controller, controller_names, register_controller
 from .standing import StandingGains, StandingPushRecovery
-from .stepping import SteppingGains, SteppingRecovery
+from .stepping import STANDING_SOLVER, SteppingGains, SteppingRecovery
 
 
 def _home(robot):
@@ -31,7 +31,7 @@ def _momentum_label(scenario) -> str:
 
 def _stepping_label(scenario) -> str:
     gains = scenario.stepping or SteppingGains()
-    return f"stepping, standing phases {_standing_label(gains.standing, scenario.approach, 'hqp')}"
+    return f"stepping, standing phases {_standing_label(gains.standing, scenario.approach, STANDING_SOLVER)}"
 
 
 def _standing_label(g: StandingGains, approach: int, solver: str) -> str:

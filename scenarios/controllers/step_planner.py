@@ -42,7 +42,8 @@ PLANNERS = ("momentum", "capture_point", "predicted_capture")
 class PlannerGains:
     """Eq. 63–64's dampings [1/s] for *when* (small) and *where* (large), the trigger margin [m]
     (how far outside the support polygon the *when* CoP must be; negative, how near its edge: -0.01
-    saved Talos legs' 150 N backward push, see the README), ``planner`` (where the foothold
+    saved Talos legs' 150 N backward push on 2026-12-20, which stands with one step without it
+    since), ``planner`` (where the foothold
     goes: ``"predicted_capture"``, ``"momentum"`` or ``"capture_point"``, see the module
     docstring), ``capture_margin`` [m] (how far past the predicted capture point; 0: the prediction
     holds the CoP where the controller asks for it, 1.5 cm inside the stance sole's edge, and so

@@ -72,6 +72,7 @@ SINGLE_SUPPORT_COM = ("capture", "hold", "bezier")
 SWING_MODES = ("frame", "ik")
 LATE_DEPTH = 0.03  # m: how much further down a late swing reference goes
 PHASES = {"standing": 0, "swing": 1, "landing": 2}
+STANDING_SOLVER = "hqp"  # the standing phases' solver (a cascade: the momentum level above the posture)
 ZERO3 = np.zeros(3)
 NAN3 = np.full(3, np.nan)
 
@@ -299,8 +300,8 @@ class Standing(Phase):
 
     def __init__(self, ctrl: "SteppingRecovery", home: np.ndarray, com_reference: np.ndarray | None, t: float) -> None:
         g = ctrl.gains
-        self.controller = StandingPushRecovery(ctrl.robot, ctrl.approach, "hqp", g.standing, ctrl.mu, home=home,
-                                               dt=ctrl.dt)
+        self.controller = StandingPushRecovery(ctrl.robot, ctrl.approach, STANDING_SOLVER, g.standing, ctrl.mu,
+                                               home=home, dt=ctrl.dt)
         if com_reference is not None:
             self.controller.set_com_reference(com_reference)
         if ctrl.stepping.state.step:  # the loop reads the active state before the next step
