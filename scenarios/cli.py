@@ -310,7 +310,7 @@ def _with_presets(scenario, args):
     """The scenario with the standing presets its flags ask for (:func:`_standing_flags`).
     ``--thesis-gains`` sets Table 3 (the stepping controller's standing phases too). Each other preset is
     the fields it sets apart from Table 3, so that they combine; they apply to the scenario's own gains,
-    or to Table 3 where the scenario has the default's (``gains`` None). An ``--approach`` that the
+    or to Table 3 where the scenario has the defaults (``gains`` or ``stepping`` None). An ``--approach`` that the
     momentum controller's gains do not use is refused."""
     from dataclasses import fields, replace
 
@@ -321,8 +321,11 @@ def _with_presets(scenario, args):
     if args.thesis_gains:
         stepping = scenario.stepping or SteppingGains()
         scenario = scenario.with_options(gains=thesis, stepping=replace(stepping, standing=thesis))
-    elif presets and scenario.gains is None:
-        scenario = scenario.with_options(gains=thesis)
+    elif presets:  # each preset applies to Table 3 where the scenario has the defaults
+        if scenario.gains is None:
+            scenario = scenario.with_options(gains=thesis)
+        if scenario.stepping is None:
+            scenario = scenario.with_options(stepping=SteppingGains(standing=thesis))
     for _, preset in presets:
         changes = {f.name: getattr(preset, f.name) for f in fields(preset)
                    if getattr(preset, f.name) != getattr(thesis, f.name)}
@@ -342,8 +345,9 @@ def _standing_flags(parser) -> None:
     parser.add_argument("--thesis-gains", action="store_true",
                      help="the thesis's Table 3 standing controller (StandingGains(): the sliding mode on L_x, Eq. 21-22, "
                           "Eq. 41/42 on H_y), in place of the scenario's gains (the default's, "
-                          "StandingGains.momentum_capture(), but in thesis-*, quiet-standing and the stepping "
-                          "controller's standing phases, which have Table 3 already); combines with no other preset")
+                          "StandingGains.momentum_capture(), but in thesis-* and quiet-standing, which have Table 3 "
+                          "already, and the stepping controller's standing phases, stepping_standing_gains()); "
+                          "combines with no other preset")
     parser.add_argument("--capture-law", action="store_true",
                      help="the standing controller's L_x from the capture point instead of the thesis's sliding "
                           "mode (StandingGains.capture(): feet flat to 140 N forward where the sliding mode rocks "

@@ -8,6 +8,7 @@ import pytest
 
 from scenarios import Scenario, run
 from scenarios.cli import main
+from scenarios.controllers import StandingGains, SteppingGains
 from scenarios.replay_bench import format_replay, replay_benchmark
 from scenarios.step_metrics import phase_times
 from wbc.errors import ParameterError
@@ -63,7 +64,9 @@ class _Collector:
 def test_the_stepping_markers_reach_a_viewer_in_every_phase_and_the_label_names_the_standing_phases():
     scenario = Scenario("markers", robot="huron_bent", controller="stepping", duration=0.8,
                         pushes=(Push((150.0, 0.0, 0.0), start=0.2, duration=0.1),))
-    assert scenario.label() == "stepping, standing phases approach 2, solver hqp"
+    assert scenario.label().startswith("stepping, standing phases solver hqp, L_x by the capture-point law with")
+    thesis = scenario.with_options(stepping=SteppingGains(standing=StandingGains()))
+    assert thesis.label() == "stepping, standing phases approach 2, solver hqp"
     viewer = _Collector()
     run(scenario, viewer=viewer)
     kinds = {frozenset(m) for m in viewer.markers}

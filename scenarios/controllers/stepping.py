@@ -5,7 +5,7 @@ Status (6 s runs, 25 N apart; the README's table has the sweep and the capturabi
 it): on bent-knee HURON it steps and stands at 125–200 N forward (standing alone falls at 138 N)
 and 75–100 N backward (77 N), but not at 225 N forward, the issue's goal; on Talos legs at
 125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid (2 N at the edge,
-2026-12-21) every push stands up to 185.25 N forward and 68.5 N backward on HURON, and up to 225 N
+2026-12-21) every push stands up to 212.5 N forward and 106.25 N backward on HURON, and up to 229 N
 forward on Talos legs. What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
@@ -15,7 +15,7 @@ the swing is absorbed within the step, ones of 60 and 80 N only at some times.
 
 The controller is a sequence of phases with explicit transitions:
 
-* :class:`Standing`: the thesis's standing controller (:class:`.StandingPushRecovery`) is in
+* :class:`Standing`: the standing controller (:class:`.StandingPushRecovery`, :func:`stepping_standing_gains`) is in
   charge; every step the planner checks whether the *when* CoP left the support polygon
   (:mod:`.step_planner`). If it did, the step is planned and the swing starts.
 * :class:`Swing`: the swing sole's contact is ramped out (``lift_ramp``) and removed; the CoM is
@@ -75,6 +75,26 @@ PHASES = {"standing": 0, "swing": 1, "landing": 2}
 STANDING_SOLVER = "hqp"  # the standing phases' solver (a cascade: the momentum level above the posture)
 ZERO3 = np.zeros(3)
 NAN3 = np.full(3, np.nan)
+
+
+def stepping_standing_gains() -> StandingGains:
+    """The stepping controller's standing phases: the default standing controller's capture law with
+    the angular momentum on x (:meth:`StandingGains.momentum_capture`), with the thesis's lateral
+    PD on y at the posture's level (``lateral="pd"``) in place of its lateral capture law. A departure
+    from the thesis, whose Ch. 7 stands with its Table 3 controller between steps. Measured on
+    2026-12-21 (``wbc maxpush``, 6.25 N grid, 2 N at the edge, 3 s after the push; and 6 s runs 25 N
+    apart), robust maxima, these against Table 3 against the whole default:
+
+    * bent-knee HURON forward 212.5 N against 185.25 N against 193.5 N;
+    * HURON backward 106.25 N against 68.5 N (Table 3's feet rocked at 68.75 N and it fell at the
+      rebound, where 75–118.75 N stepped and stood) against 108.25 N;
+    * Talos legs forward 229 N against 225 N against 254 N.
+
+    The whole default's lateral law steps sideways where Table 3 stands and falls (HURON from 100 N
+    to the left, Talos legs at 225 and 250 N); with the PD on y HURON stands 100 and 125 N to the
+    left without a step as with Table 3, and Talos legs 125–225 N, falling at 250 N (Table 3 stands
+    there)."""
+    return replace(StandingGains.momentum_capture(), lateral="pd")
 
 
 @dataclass(frozen=True)
@@ -138,15 +158,9 @@ class SteppingGains:
     ``swing_components`` its components), ``"ik"`` gives the swing leg's joints references from
     inverse kinematics (:mod:`.swing_ik`, the thesis's way), tracked by a joint task with the
     same gain ``swing_kp`` and weight ``w_swing``. ``planner``:
-    :class:`PlannerGains`; ``standing``: the standing controller's gains, the thesis's Table 3
-    (``StandingGains()``). The project's default standing controller
-    (:meth:`StandingGains.momentum_capture`, ``--momentum-capture``) in the standing phases was
-    measured and not kept (``wbc maxpush``, 6.25 N grid, 2 N at the edge, 3 s after the push, and
-    6 s runs 25 N apart, 2026-12-21): robust maxima higher forward (bent-knee HURON 193.5 against
-    185.25 N, Talos legs 254 against 225 N) and backward (HURON 108.25 against 68.5 N, where Table
-    3's feet rocked at 68.75 N and it fell at the rebound), but sideways it steps where Table 3 stands
-    and falls (HURON 100–200 N to the left, Table 3 standing 100 and 125 N without a step; Talos 225
-    and 250 N); without its weight estimate, which restarts at each landing, HURON still falls at 125 N.
+    :class:`PlannerGains`; ``standing``: the standing phases' gains, :func:`stepping_standing_gains`
+    (the project's default standing controller on x, the thesis's lateral PD on y; Table 3 with
+    ``--thesis-gains``).
     """
 
     step_duration: float = 0.3
@@ -187,7 +201,7 @@ class SteppingGains:
     swing: str = "frame"
     swing_components: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
     planner: PlannerGains = field(default_factory=PlannerGains)
-    standing: StandingGains = field(default_factory=StandingGains)
+    standing: StandingGains = field(default_factory=stepping_standing_gains)
 
     def __post_init__(self) -> None:
         for name in ("step_duration", "lift_ramp", "touchdown_ramp", "settle_time", "com_kp", "swing_kp"):
