@@ -76,7 +76,7 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
           "150 N forward, then 60 N more during the swing, bent-knee HURON: falls (40 N more is absorbed; "
           "docs/stepping.md)"),
     _step("step-forward-225N", "huron_bent", (_push(225),),
-          "225 N forward, bent-knee HURON, the stepping issue's goal: falls after two steps (in single support "
+          "225 N forward, bent-knee HURON, the stepping issue's goal: falls after three steps (in single support "
           "the QP's CMP stays behind the stance ankle; docs/stepping.md)"),
     _step("step-forward-200N-talos", "talos_legs", (_push(200),),
           "200 N forward, Talos legs (standing alone, Table 3, falls at 140 N): one step (thesis Ch. 7)", duration=6.0),
