@@ -24,7 +24,7 @@ from wbc.errors import ParameterError
 
 from .controllers import build_controller
 from .scenario import Scenario, run
-from .step_metrics import PHASE_NAMES
+from .step_metrics import phase_masks
 
 
 def replay_benchmark(scenario: Scenario, rounds: int = 6) -> dict:
@@ -38,7 +38,7 @@ def replay_benchmark(scenario: Scenario, rounds: int = 6) -> dict:
     delay = scenario.faults.control_delay  # the log's torques are the commands that many steps late
     logged = result.log["tau"][delay:]
     times = np.empty((rounds, len(inputs)))
-    phases = np.zeros(len(inputs), int)
+    phases = np.zeros(len(inputs))
     deviation = 0.0
     for r in range(rounds):
         controller = build_controller(scenario, robot, scenario.control_period)
@@ -47,22 +47,21 @@ def replay_benchmark(scenario: Scenario, rounds: int = 6) -> dict:
             tau, info = controller.step(t, q, v, measurement)
             times[r, k] = time.perf_counter() - start
             if r == 0:
-                phases[k] = int(round(info.values.get("phase", 0.0)))
+                phases[k] = info.values.get("phase", 0.0)
                 if k < len(logged):
                     deviation = max(deviation, float(np.max(np.abs(tau - logged[k]))))
-    names = PHASE_NAMES if "phase" in controller.log_names else ("all",)
+    masks = phase_masks(phases) if "phase" in controller.log_names else {"all": np.ones(len(inputs), bool)}
     report = {"scenario": scenario.name, "robot": result.metrics["robot"], "controller": scenario.label(),
               "control_steps": len(inputs), "rounds": rounds, "fell": result.metrics["fell"],
               "torque_deviation": deviation, "phases": {}}
-    for code, name in enumerate(names):
-        selected = times[:, phases == code] * 1e6
-        if selected.size:
-            best = selected.min(axis=0)  # each step's fastest round: what is left of the machine's noise
-            report["phases"][name] = {
-                "steps": int(selected.shape[1]), "median_us": round(float(np.median(selected)), 1),
-                "p99_us": round(float(np.percentile(selected, 99)), 1),
-                "best_median_us": round(float(np.median(best)), 1), "best_p99_us": round(float(np.percentile(best, 99)), 1),
-                "round_medians_us": [round(float(m), 1) for m in np.median(selected, axis=1)]}
+    for name, mask in masks.items():
+        selected = times[:, mask] * 1e6
+        best = selected.min(axis=0)  # each step's fastest round: what is left of the machine's noise
+        report["phases"][name] = {
+            "steps": int(selected.shape[1]), "median_us": round(float(np.median(selected)), 1),
+            "p99_us": round(float(np.percentile(selected, 99)), 1),
+            "best_median_us": round(float(np.median(best)), 1), "best_p99_us": round(float(np.percentile(best, 99)), 1),
+            "round_medians_us": [round(float(m), 1) for m in np.median(selected, axis=1)]}
     return report
 
 

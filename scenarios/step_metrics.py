@@ -148,12 +148,15 @@ def compute_step_metrics(log: dict, steps: list[dict], first: float, onset: floa
     return out
 
 
+def phase_masks(phase: np.ndarray) -> dict[str, np.ndarray]:
+    """Per phase of :data:`PHASE_NAMES` the run went through, which control steps were in it."""
+    codes = np.round(phase)
+    masks = {name: codes == code for code, name in enumerate(PHASE_NAMES)}
+    return {name: mask for name, mask in masks.items() if mask.any()}
+
+
 def phase_times(phase: np.ndarray, controller_us: np.ndarray) -> dict:
     """Median and 99th percentile [µs] of the controller's time per control step in each phase."""
-    out = {}
-    for code, name in enumerate(PHASE_NAMES):
-        times = controller_us[np.round(phase[:len(controller_us)]) == code]
-        if times.size:
-            out[name] = {"median": round(float(np.median(times)), 1), "p99": round(float(np.percentile(times, 99)), 1),
-                         "steps": int(times.size)}
-    return out
+    return {name: {"median": round(float(np.median(controller_us[mask])), 1),
+                   "p99": round(float(np.percentile(controller_us[mask], 99)), 1), "steps": int(mask.sum())}
+            for name, mask in phase_masks(phase).items()}

@@ -49,10 +49,10 @@ class _Collector:
     """A viewer that keeps the markers of every frame it is shown."""
 
     def __init__(self):
-        self.markers = []
+        self.markers, self.polygon = [], None
 
     def set_support_polygon(self, polygon):
-        pass
+        self.polygon = polygon
 
     def due(self, t):
         return True
@@ -69,6 +69,7 @@ def test_the_stepping_markers_reach_a_viewer_in_every_phase_and_the_label_names_
     assert thesis.label() == "stepping, standing phases approach 2, solver hqp"
     viewer = _Collector()
     run(scenario, viewer=viewer)
+    assert viewer.polygon is not None and len(viewer.polygon) >= 4  # the initial support, both soles
     kinds = {frozenset(m) for m in viewer.markers}
     assert frozenset({"capture"}) in kinds  # standing
     assert frozenset({"capture", "foothold", "cop_target", "swing_path"}) in kinds  # stepping

@@ -71,7 +71,7 @@ from .swing_ik import SwingLegIK
 SINGLE_SUPPORT_COM = ("capture", "hold", "bezier")
 SWING_MODES = ("frame", "ik")
 LATE_DEPTH = 0.03  # m: how much further down a late swing reference goes
-PHASES = {"standing": 0, "swing": 1, "landing": 2}
+PHASES = {"standing": 0, "swing": 1, "landing": 2}  # the log's phase codes (step_metrics.PHASE_NAMES names them)
 STANDING_SOLVER = "hqp"  # the standing phases' solver (a cascade: the momentum level above the posture)
 ZERO3 = np.zeros(3)
 NAN3 = np.full(3, np.nan)
