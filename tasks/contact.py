@@ -6,17 +6,20 @@ z along the normal), where the friction constraints are constant. Added to a
 (J_c q̈ + J̇_c q̇ = 0, thesis Eq. 65) and its force constraints: the contact
 wrench cone of the sole rectangle (:mod:`.wrench_cone`) or the friction
 pyramid of the point (:mod:`.friction`), each with lower and upper bounds on
-the normal force.
+the normal force. A contact given a ``hold`` law pulls its frame back to where
+the contact began (:class:`RigidContact`).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 from robots import Robot
 from robots.description import SoleRectangle
 from wbc.errors import ParameterError
 from wbc.expression import RowBlock
+from wbc.feedback import FeedbackLaw
 from wbc.state import ModelState
 from wbc.task import Constraint, Contact
 
@@ -29,7 +32,10 @@ WRENCH = ("fx", "fy", "fz", "tx", "ty", "tz")
 
 
 class _ContactBase(Contact):
-    def __init__(self, robot: Robot, name: str, frame: str, mu: float, f_min: float, inner_pyramid: bool) -> None:
+    def __init__(self, robot: Robot, name: str, frame: str, mu: float, f_min: float, inner_pyramid: bool,
+                 hold: FeedbackLaw | None) -> None:
+        if hold is not None and not isinstance(hold, FeedbackLaw):
+            raise ParameterError(f"contact {name!r}: hold must be a feedback law such as PD(10), got {hold!r}")
         if not (np.isfinite(mu) and mu > 0):
             raise ParameterError(f"contact {name!r}: friction coefficient must be positive, got {mu}")
         if not (np.isfinite(f_min) and f_min >= 0):
@@ -42,6 +48,8 @@ class _ContactBase(Contact):
         self.inner_pyramid = inner_pyramid
         self.mu_facet = self.mu / np.sqrt(2.0) if inner_pyramid else self.mu
         self.max_normal_force = float("inf")
+        self.hold = hold
+        self.anchor: pin.SE3 | None = None  # where the contact began (set at its first build, with a hold)
 
     def force_jacobian(self, state: ModelState) -> np.ndarray:
         return state.frame_local(self.frame_id)[0][: self.force_dim]
@@ -58,14 +66,15 @@ class PointContact(_ContactBase):
 
     ``f_min`` bounds its normal force from below. ``inner_pyramid`` (default):
     the friction pyramid inscribed in the cone, μ' = μ/√2 (see :class:`.FrictionPyramid`).
+    ``hold``: see :class:`RigidContact`.
     """
 
     force_dim = 3
     component_names = ("fx", "fy", "fz")
 
     def __init__(self, robot: Robot, frame: str, name: str | None = None, mu: float = 0.9, f_min: float = 0.0,
-                 inner_pyramid: bool = True) -> None:
-        super().__init__(robot, name or frame, frame, mu, f_min, inner_pyramid)
+                 inner_pyramid: bool = True, hold: FeedbackLaw | None = None) -> None:
+        super().__init__(robot, name or frame, frame, mu, f_min, inner_pyramid, hold)
         self.point_names = [frame]
 
     def constraints(self) -> list[Constraint]:
@@ -96,15 +105,16 @@ class PlanarContact(_ContactBase):
     instead of 12 force variables. :meth:`point_forces` gives corner forces
     that reproduce the wrench. ``margin`` [m] shrinks the rectangle the cone is
     built on, so that the CoP keeps that far from the sole's edges (a CoP on
-    the edge tips a real or simulated foot at the slightest error).
+    the edge tips a real or simulated foot at the slightest error). ``hold``: see
+    :class:`RigidContact`.
     """
 
     force_dim = 6
 
     def __init__(self, robot: Robot, side: str, name: str | None = None, mu: float = 0.9, f_min: float = 0.0,
-                 inner_pyramid: bool = True, margin: float = 0.0) -> None:
+                 inner_pyramid: bool = True, margin: float = 0.0, hold: FeedbackLaw | None = None) -> None:
         foot = robot.foot(side)
-        super().__init__(robot, name or side, foot.sole_frame, mu, f_min, inner_pyramid)
+        super().__init__(robot, name or side, foot.sole_frame, mu, f_min, inner_pyramid, hold)
         sole = foot.sole
         if not (np.isfinite(margin) and 0 <= margin < min(sole.front + sole.back, 2 * sole.half_width) / 2):
             raise ParameterError(f"contact {self.name!r}: sole margin {margin} m must be >= 0 and leave a sole")
@@ -135,8 +145,17 @@ class PlanarContact(_ContactBase):
 
 
 class RigidContact(Constraint):
-    """The contact frame does not accelerate: J_c q̈ + J̇_c q̇ = 0 (its own axes; the
-    linear rows only for a point contact)."""
+    """The contact frame does not accelerate: J_c q̈ + J̇_c q̇ = 0 (thesis Eq. 65; its own axes, the
+    linear rows only for a point contact).
+
+    With the contact's ``hold`` law (a :class:`~wbc.feedback.PD`, say) the frame is pulled back to
+    its ``anchor``, its placement when the contact was first built: J_c q̈ + J̇_c q̇ = law(e, J_c q̇)
+    with e = log(M_anchor⁻¹ M) in the frame's axes (a point's: e = Rᵀ(p − p_anchor)); Baumgarte's
+    stabilisation, with the gains TSID's contact tasks carry. A departure from Eq. 65, which holds the contact's velocity
+    wherever it is: a sole counted as a contact but off the ground (a trailing foot lifted by the
+    landing foot's impact) then stays in the air at the speed it left with, and the QP's forces
+    under it act on nothing. On the ground e and J_c q̇ are zero and the row is Eq. 65's.
+    """
 
     def __init__(self, contact: Contact, components: tuple[str, ...]) -> None:
         self.contact = contact
@@ -149,3 +168,13 @@ class RigidContact(Constraint):
         k = self._rows
         rows.A["qdd"][:] = J[:k]
         np.negative(drift[:k], out=rows.target)
+        contact = self.contact
+        if contact.hold is not None:
+            placement = state.frame_placement(contact.frame_id)
+            if contact.anchor is None:
+                contact.anchor = placement.copy()
+            if k == 6:
+                error = pin.log6(contact.anchor.actInv(placement)).vector
+            else:
+                error = placement.rotation.T @ (placement.translation - contact.anchor.translation)
+            rows.target += contact.hold(error, J[:k] @ state.v)

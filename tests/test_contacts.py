@@ -15,7 +15,7 @@ from tasks.wrench_cone import corner_distribution, corner_generator
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.balance import centroidal_moment_pivot
 from wbc.cop import cop_from_wrenches
-from wbc.errors import FormulationError
+from wbc.errors import FormulationError, ParameterError
 from wbc.task import Contact
 
 
@@ -174,6 +174,51 @@ def test_force_ramps_bound_the_normal_force(huron_bent):
     assert touchdown[0] <= 1e-6
     assert all(f <= weight * min(1.0, k * 0.005 / 0.02) + 1e-6 for k, f in enumerate(touchdown))
     assert touchdown[-1] > 100 and stack.transitions() == {}
+
+
+def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
+    """A contact with a ``hold`` law keeps its placement at its first build as its anchor, and the QP's
+    sole acceleration is the law's: J q̈ + J̇ q̇ = −kp e − kd J q̇ with e = log(M_anchor⁻¹ M), where
+    a contact without one keeps Eq. 65's zero. Lifted 2 cm with the whole robot, the held sole is
+    pulled down at kp × 2 cm."""
+    robot = huron_bent
+    q0 = robot.nominal_configuration()
+    state = ModelState(robot).update(q0, np.zeros(robot.nv))
+    law = PD(10.0)
+    held, free = PlanarContact(robot, "left", mu=MU, hold=law), PlanarContact(robot, "right", mu=MU)
+    stack = Stack(robot, [held, free])
+    stack.add(ComTask(PD(20.0), state.com.copy()), priority=1)
+    stack.add(PostureTask(PD(5.0), q0[7:]), priority=1, weight=0.1)
+    for side in ("left", "right"):
+        stack.add(ForceRegularizationTask(side), priority=1, weight=1e-4)
+    solver = WeightedQP()
+    check_solution(solver.solve(stack.build(state)))
+    anchor = held.anchor.copy()
+    assert anchor.isApprox(state.frame_placement(held.frame_id)) and free.anchor is None
+
+    def sole_acceleration(solution, contact):
+        J, drift = state.frame_local(contact.frame_id)
+        return J @ solution.qdd + drift
+
+    for _ in range(3):
+        q = pin.integrate(robot.model, q0, rng.normal(0.0, 0.01, robot.nv))
+        v = rng.normal(0.0, 0.05, robot.nv)
+        state.update(q, v)
+        solution = solver.solve(stack.build(state))
+        check_solution(solution)
+        J = state.frame_local(held.frame_id)[0]
+        error = pin.log6(anchor.actInv(state.frame_placement(held.frame_id))).vector
+        np.testing.assert_allclose(sole_acceleration(solution, held), law(error, J @ v), atol=1e-6)
+        np.testing.assert_allclose(sole_acceleration(solution, free), 0.0, atol=1e-6)
+    assert held.anchor.isApprox(anchor)  # the anchor stays where the contact began
+    lifted = q0.copy()
+    lifted[2] += 0.02
+    state.update(lifted, np.zeros(robot.nv))
+    solution = solver.solve(stack.build(state))
+    world = state.frame_placement(held.frame_id).rotation @ sole_acceleration(solution, held)[:3]
+    assert world[2] == pytest.approx(-10.0 * 0.02, rel=1e-3)
+    with pytest.raises(ParameterError, match="hold must be a feedback law"):
+        PlanarContact(robot, "left", hold=10.0)
 
 
 def test_the_fallback_holds_the_torques_across_a_change_of_contacts(huron_bent, caplog):

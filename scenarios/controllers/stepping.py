@@ -133,7 +133,17 @@ class SteppingGains:
     than a hard constraint (``None``): hard, a swing hip roll reaching its stop at speed made the QP
     infeasible (stopping it needed a negative normal force under the stance sole), the torques were
     held and the robot fell (bent-knee HURON, 225 N). The README's stepping section measures the
-    three.
+    three. ``contact_kp`` [1/s²]: the soles' contacts pulled back to where each began, critically
+    damped (:class:`tasks.contact.RigidContact`'s hold; ``None``, the default, is Eq. 65). Under
+    Eq. 65 a trailing sole lifted 4 cm by the landing foot's impact stays in the air, turning, while
+    the QP counts its force (bent-knee HURON, 225 N forward: half a second, 40°, and a fall
+    sideways). Measured on 2026-12-22 with 10 (robust maxima, 6.25 N grid, 2 N at the edge, 3 s after
+    the push; Eq. 65's beside): bent-knee HURON forward 189.5 N on the grid from 125 N (212.5 N), but
+    200–225 N stand above the hole at 191.5–193.75 N, and 221.25 N on the grid from 40 N; backward
+    127 N (106.25 N); Talos legs forward 229 N (229 N). The hold's pull on a sole tipping on its
+    edge can leave the QP infeasible (at 193.75 N, 64 control steps held the last torques and the
+    trailing foot kicked up 18 cm), and 20 or 40 did worse forward (191.5, 212.5 N): so it is offered,
+    not the default.
     ``solver``: ``"weighted"`` (Eq. 65's one weighted QP) or ``"hqp"`` (the linear momentum and
     the trunk a level above the angular momentum, the swing, the posture and the regularisation).
     ``single_support_com``, the CoM reference from lift-off to the standing controller's return:
@@ -191,6 +201,7 @@ class SteppingGains:
     w_trunk: float = 10.0
     w_force: float = 1e-7
     w_limits: float | None = 1e4
+    contact_kp: float | None = None
     sole_margin: float = 0.015
     solver: str = "weighted"
     single_support_com: str = "capture"
@@ -207,6 +218,8 @@ class SteppingGains:
         for name in ("step_duration", "lift_ramp", "touchdown_ramp", "settle_time", "com_kp", "swing_kp"):
             if not getattr(self, name) > 0:
                 raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.contact_kp is not None and not self.contact_kp > 0:
+            raise ParameterError(f"contact_kp must be positive or None, got {self.contact_kp}")
         if self.solver not in ("weighted", "hqp"):
             raise ParameterError(f"solver must be 'weighted' or 'hqp', got {self.solver!r}")
         if self.swing not in SWING_MODES:
@@ -224,7 +237,7 @@ class SteppingStack:
         self.robot, self.gains, self.mu = robot, gains, mu
         g = gains
         self.state = ModelState(robot)
-        self.stack = stack = Stack(robot, [PlanarContact(robot, side, mu=mu, margin=g.sole_margin) for side in robot.feet])
+        self.stack = stack = Stack(robot, [self.contact(side) for side in robot.feet])
         stack.add_constraint(TorqueLimits())
         top, low = (1, 2) if g.solver == "hqp" else (1, 1)  # balance above the swing and the posture
         self.low = low
@@ -246,6 +259,12 @@ class SteppingStack:
         self.swing_task: FrameTask | PostureTask | None = None
         self.cop_target = np.full(2, np.nan)  # the CoP the capture-point reference asks for, x y
         self.qp = HierarchicalQP(on_failure="previous") if g.solver == "hqp" else WeightedQP(on_failure="previous")
+
+    def contact(self, side: str) -> PlanarContact:
+        """A sole's contact, held where it begins by ``contact_kp`` (:class:`tasks.contact.RigidContact`)."""
+        g = self.gains
+        hold = None if g.contact_kp is None else PD(g.contact_kp)
+        return PlanarContact(self.robot, side, mu=self.mu, margin=g.sole_margin, hold=hold)
 
     def lift(self, side: str, force: float) -> None:
         """Ramp the swing sole's force out; it is removed after ``lift_ramp``."""
@@ -272,8 +291,7 @@ class SteppingStack:
         if self.swing_task is not None:
             self.stack.remove(self.swing_task.name)
             self.swing_task = None
-        self.stack.add_contact(PlanarContact(self.robot, side, mu=self.mu, margin=self.gains.sole_margin),
-                               ramp=self.gains.touchdown_ramp)
+        self.stack.add_contact(self.contact(side), ramp=self.gains.touchdown_ramp)
         self.stack.add(ForceRegularizationTask(side), self.low, weight=self.gains.w_force)
 
     def solve(self, t: float):
