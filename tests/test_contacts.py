@@ -219,6 +219,20 @@ def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
     assert world[2] == pytest.approx(-10.0 * 0.02, rel=1e-3)
     with pytest.raises(ParameterError, match="hold must be a feedback law"):
         PlanarContact(robot, "left", hold=10.0)
+    # a point contact's hold acts on its three linear rows: e = Rᵀ(p − p_anchor)
+    corners = [PointContact(robot, f, mu=MU, hold=law) for f in robot.corner_frames("right")]
+    points = Stack(robot, [PlanarContact(robot, "left", mu=MU)] + corners)
+    points.add(ComTask(PD(20.0), state.com.copy()), priority=1)
+    points.add(PostureTask(PD(5.0), q0[7:]), priority=1, weight=0.1)
+    state.update(q0, np.zeros(robot.nv))
+    solver.solve(points.build(state))
+    state.update(lifted, np.zeros(robot.nv))
+    solution = solver.solve(points.build(state))
+    check_solution(solution)
+    for corner in corners:
+        J, drift = state.frame_local(corner.frame_id)
+        rotation = state.frame_placement(corner.frame_id).rotation
+        np.testing.assert_allclose(rotation @ (J[:3] @ solution.qdd + drift[:3]), [0.0, 0.0, -10.0 * 0.02], atol=1e-6)
 
 
 def test_the_fallback_holds_the_torques_across_a_change_of_contacts(huron_bent, caplog):
