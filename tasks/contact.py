@@ -49,7 +49,6 @@ class _ContactBase(Contact):
         self.mu_facet = self.mu / np.sqrt(2.0) if inner_pyramid else self.mu
         self.max_normal_force = float("inf")
         self.hold = hold
-        self.anchor: pin.SE3 | None = None  # where the contact began (set at its first build, with a hold)
 
     def force_jacobian(self, state: ModelState) -> np.ndarray:
         return state.frame_local(self.frame_id)[0][: self.force_dim]
@@ -151,10 +150,11 @@ class RigidContact(Constraint):
     With the contact's ``hold`` law (a :class:`~wbc.feedback.PD`, say) the frame is pulled back to
     its ``anchor``, its placement when the contact was first built: J_c q̈ + J̇_c q̇ = law(e, J_c q̇)
     with e = log(M_anchor⁻¹ M) in the frame's axes (a point's: e = Rᵀ(p − p_anchor)); Baumgarte's
-    stabilisation, with the gains TSID's contact tasks carry. A departure from Eq. 65, which holds the contact's velocity
-    wherever it is: a sole counted as a contact but off the ground (a trailing foot lifted by the
-    landing foot's impact) then stays in the air at the speed it left with, and the QP's forces
-    under it act on nothing. On the ground e and J_c q̇ are zero and the row is Eq. 65's.
+    stabilisation, with the gains TSID's contact tasks carry. A departure from Eq. 65, which holds
+    the contact's velocity wherever it is: a sole counted as a contact but off the ground (a
+    trailing foot lifted by the landing foot's impact) then stays in the air at the speed it left
+    with, and the QP's forces under it act on nothing. On the ground e and J_c q̇ are zero and the
+    row is Eq. 65's.
     """
 
     def __init__(self, contact: Contact, components: tuple[str, ...]) -> None:

@@ -179,8 +179,8 @@ def test_force_ramps_bound_the_normal_force(huron_bent):
 def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
     """A contact with a ``hold`` law keeps its placement at its first build as its anchor, and the QP's
     sole acceleration is the law's: J q̈ + J̇ q̇ = −kp e − kd J q̇ with e = log(M_anchor⁻¹ M), where
-    a contact without one keeps Eq. 65's zero. Lifted 2 cm with the whole robot, the held sole is
-    pulled down at kp × 2 cm."""
+    a contact without one keeps Eq. 65's zero; added to the stack again, it is anchored anew. Lifted
+    2 cm with the whole robot, a held sole (or each held point) is pulled down at kp × 2 cm."""
     robot = huron_bent
     q0 = robot.nominal_configuration()
     state = ModelState(robot).update(q0, np.zeros(robot.nv))
@@ -211,6 +211,15 @@ def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
         np.testing.assert_allclose(sole_acceleration(solution, held), law(error, J @ v), atol=1e-6)
         np.testing.assert_allclose(sole_acceleration(solution, free), 0.0, atol=1e-6)
     assert held.anchor.isApprox(anchor)  # the anchor stays where the contact began
+    stack.remove_contact("left")
+    stack.add_contact(held)  # added again: anchored anew at its next build
+    assert held.anchor is None
+    stack.build(state)
+    assert held.anchor.isApprox(state.frame_placement(held.frame_id))
+    stack.remove_contact("left")
+    stack.add_contact(held)
+    state.update(q0, np.zeros(robot.nv))
+    stack.build(state)  # anchored on the ground again
     lifted = q0.copy()
     lifted[2] += 0.02
     state.update(lifted, np.zeros(robot.nv))

@@ -26,6 +26,9 @@ from .expression import Affine, Inequality, RowBlock
 from .state import ModelState
 
 if TYPE_CHECKING:  # pragma: no cover
+    import pinocchio as pin
+
+    from .feedback import FeedbackLaw
     from .formulation import Stack
 
 
@@ -97,6 +100,9 @@ class Contact(ABC):
         max_normal_force: upper bound on the normal force [N] for this step
             (inf unless a contact transition ramps it, see
             :meth:`~wbc.formulation.Stack.remove_contact`).
+        hold: a feedback law pulling the contact frame back to ``anchor``, its placement at the
+            first build after the contact was added (None: the rigid contact of thesis Eq. 65;
+            see :class:`tasks.contact.RigidContact`).
     """
 
     name: str
@@ -105,6 +111,8 @@ class Contact(ABC):
     mu: float
     f_min: float
     max_normal_force: float = float("inf")
+    hold: FeedbackLaw | None = None
+    anchor: pin.SE3 | None = None
 
     @property
     def block(self) -> str:
