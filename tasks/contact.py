@@ -148,13 +148,16 @@ class RigidContact(Constraint):
     linear rows only for a point contact).
 
     With the contact's ``hold`` law (a :class:`~wbc.feedback.PD`, say) the frame is pulled back to
-    its ``anchor``, its placement when the contact was first built: J_c q̈ + J̇_c q̇ = law(e, J_c q̇)
-    with e = log(M_anchor⁻¹ M) in the frame's axes (a point's: e = Rᵀ(p − p_anchor)); Baumgarte's
-    stabilisation, with the gains TSID's contact tasks carry. A departure from Eq. 65, which holds
-    the contact's velocity wherever it is: a sole counted as a contact but off the ground (a
-    trailing foot lifted by the landing foot's impact) then stays in the air at the speed it left
-    with, and the QP's forces under it act on nothing. On the ground e and J_c q̇ are zero and the
-    row is Eq. 65's.
+    its ``anchor``, its placement at the first build of the stack after
+    :meth:`~wbc.formulation.Stack.add_contact`: J_c q̈ + J̇_c q̇ = law(e, J_c q̇) with
+    e = log(M_anchor⁻¹ M) in the frame's axes (a point's: e = Rᵀ(p − p_anchor), a PD on its world
+    position); Baumgarte's stabilisation, with the gains TSID's contact tasks carry (for a sole, ė is
+    J_c q̇ to first order, as there). A departure from Eq. 65, which holds the contact's velocity
+    wherever it is: a sole counted as a contact but off the ground (a trailing foot lifted by the
+    landing foot's impact) then stays in the air at the speed it left with, and the QP's forces
+    under it act on nothing. A sole at rest where it was anchored gives Eq. 65's row; one that has
+    slipped or settled since (or was anchored landing on an edge) is pulled back there, against
+    the ground, which can leave the QP infeasible.
     """
 
     def __init__(self, contact: Contact, components: tuple[str, ...]) -> None:
@@ -162,19 +165,20 @@ class RigidContact(Constraint):
         self.name = f"contact:{contact.name}"
         self.row_names = list(components)
         self._rows = len(components)
+        self.anchor: pin.SE3 | None = None  # with a hold: set at the first build (a new term per add_contact)
 
     def write(self, state: ModelState, rows: RowBlock) -> None:
         J, drift = state.frame_local(self.contact.frame_id)
         k = self._rows
         rows.A["qdd"][:] = J[:k]
         np.negative(drift[:k], out=rows.target)
-        contact = self.contact
-        if contact.hold is not None:
-            placement = state.frame_placement(contact.frame_id)
-            if contact.anchor is None:
-                contact.anchor = placement.copy()
+        hold = self.contact.hold
+        if hold is not None:
+            placement = state.frame_placement(self.contact.frame_id)
+            if self.anchor is None:
+                self.anchor = placement.copy()
             if k == 6:
-                error = pin.log6(contact.anchor.actInv(placement)).vector
+                error = pin.log6(self.anchor.actInv(placement)).vector
             else:
-                error = placement.rotation.T @ (placement.translation - contact.anchor.translation)
-            rows.target += contact.hold(error, J[:k] @ state.v)
+                error = placement.rotation.T @ (placement.translation - self.anchor.translation)
+            rows.target += hold(error, J[:k] @ state.v)

@@ -177,10 +177,11 @@ def test_force_ramps_bound_the_normal_force(huron_bent):
 
 
 def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
-    """A contact with a ``hold`` law keeps its placement at its first build as its anchor, and the QP's
+    """A contact with a ``hold`` law is anchored where it is at the stack's first build, and the QP's
     sole acceleration is the law's: J q̈ + J̇ q̇ = −kp e − kd J q̇ with e = log(M_anchor⁻¹ M), where
-    a contact without one keeps Eq. 65's zero; added to the stack again, it is anchored anew. Lifted
-    2 cm with the whole robot, a held sole (or each held point) is pulled down at kp × 2 cm."""
+    a contact without one keeps Eq. 65's zero; added to the stack again, it is anchored anew.
+    Lifted 2 cm with the whole robot, a held sole is pulled down at kp × 2 cm. A held point's
+    rows are a PD on its world position."""
     robot = huron_bent
     q0 = robot.nominal_configuration()
     state = ModelState(robot).update(q0, np.zeros(robot.nv))
@@ -192,34 +193,35 @@ def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
     for side in ("left", "right"):
         stack.add(ForceRegularizationTask(side), priority=1, weight=1e-4)
     solver = WeightedQP()
-    check_solution(solver.solve(stack.build(state)))
-    anchor = held.anchor.copy()
-    assert anchor.isApprox(state.frame_placement(held.frame_id)) and free.anchor is None
+    check_solution(solver.solve(stack.build(state)))  # anchored here
+    anchor = state.frame_placement(held.frame_id).copy()
 
     def sole_acceleration(solution, contact):
         J, drift = state.frame_local(contact.frame_id)
         return J @ solution.qdd + drift
 
-    for _ in range(3):
+    def moved():
         q = pin.integrate(robot.model, q0, rng.normal(0.0, 0.01, robot.nv))
-        v = rng.normal(0.0, 0.05, robot.nv)
+        return q, rng.normal(0.0, 0.05, robot.nv)
+
+    for _ in range(3):
+        q, v = moved()
         state.update(q, v)
         solution = solver.solve(stack.build(state))
         check_solution(solution)
         J = state.frame_local(held.frame_id)[0]
         error = pin.log6(anchor.actInv(state.frame_placement(held.frame_id))).vector
+        assert np.linalg.norm(error) > 1e-3
         np.testing.assert_allclose(sole_acceleration(solution, held), law(error, J @ v), atol=1e-6)
         np.testing.assert_allclose(sole_acceleration(solution, free), 0.0, atol=1e-6)
-    assert held.anchor.isApprox(anchor)  # the anchor stays where the contact began
     stack.remove_contact("left")
-    stack.add_contact(held)  # added again: anchored anew at its next build
-    assert held.anchor is None
-    stack.build(state)
-    assert held.anchor.isApprox(state.frame_placement(held.frame_id))
+    stack.add_contact(held)  # added again where it is now: no pull at rest there
+    state.update(q, np.zeros(robot.nv))
+    np.testing.assert_allclose(sole_acceleration(solver.solve(stack.build(state)), held), 0.0, atol=1e-6)
     stack.remove_contact("left")
     stack.add_contact(held)
     state.update(q0, np.zeros(robot.nv))
-    stack.build(state)  # anchored on the ground again
+    solver.solve(stack.build(state))  # anchored on the ground again
     lifted = q0.copy()
     lifted[2] += 0.02
     state.update(lifted, np.zeros(robot.nv))
@@ -228,20 +230,27 @@ def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
     assert world[2] == pytest.approx(-10.0 * 0.02, rel=1e-3)
     with pytest.raises(ParameterError, match="hold must be a feedback law"):
         PlanarContact(robot, "left", hold=10.0)
-    # a point contact's hold acts on its three linear rows: e = Rᵀ(p − p_anchor)
-    corners = [PointContact(robot, f, mu=MU, hold=law) for f in robot.corner_frames("right")]
+    # a held point (a corner of the right sole, the sole otherwise free): p̈ = −kp (p − p_anchor) − kd ṗ
+    # in world axes
+    corners = [PointContact(robot, robot.corner_frames("right")[0], mu=MU, hold=law)]
     points = Stack(robot, [PlanarContact(robot, "left", mu=MU)] + corners)
     points.add(ComTask(PD(20.0), state.com.copy()), priority=1)
     points.add(PostureTask(PD(5.0), q0[7:]), priority=1, weight=0.1)
     state.update(q0, np.zeros(robot.nv))
     solver.solve(points.build(state))
-    state.update(lifted, np.zeros(robot.nv))
+    anchors = [state.frame_placement(c.frame_id).translation.copy() for c in corners]
+    q, v = moved()
+    q[5] += 0.1  # the base turned about z (quaternion x y z w, renormalised): the soles' axes are not the world's
+    q[3:7] /= np.linalg.norm(q[3:7])
+    state.update(q, v)
     solution = solver.solve(points.build(state))
-    check_solution(solution)
-    for corner in corners:
+    for corner, start in zip(corners, anchors):
+        frame = state.frame(corner.frame_id)
         J, drift = state.frame_local(corner.frame_id)
-        rotation = state.frame_placement(corner.frame_id).rotation
-        np.testing.assert_allclose(rotation @ (J[:3] @ solution.qdd + drift[:3]), [0.0, 0.0, -10.0 * 0.02], atol=1e-6)
+        world = frame.rotation @ (J[:3] @ solution.qdd + drift[:3])
+        expected = law(frame.position - start, frame.rotation @ (J[:3] @ v))
+        assert np.linalg.norm(frame.rotation - np.eye(3)) > 0.05
+        np.testing.assert_allclose(world, expected, atol=1e-6)
 
 
 def test_the_fallback_holds_the_torques_across_a_change_of_contacts(huron_bent, caplog):

@@ -155,7 +155,7 @@ class Stack:
         With ``ramp`` > 0 [s], the upper bound on its normal force rises linearly
         from 0 to the robot's weight over ``ramp`` (from the first build after
         this call), then is lifted (touchdown without a force jump). Needs the
-        time in :meth:`build`. A contact with a ``hold`` is anchored anew at the first build.
+        time in :meth:`build`. A contact with a ``hold`` is anchored where it is at the next build.
         """
         if not isinstance(contact, Contact):
             raise FormulationError(f"{contact!r} is not a Contact")
@@ -177,7 +177,6 @@ class Stack:
         self._names.update(t.name for t in terms)
         self._contact_terms[contact.name] = terms
         contact.max_normal_force = float("inf")
-        contact.anchor = None  # a held contact is anchored where it is at its first build
         if ramp > 0:
             contact.max_normal_force = 0.0
             self._ramps[contact.name] = _Ramp(False, self._duration(ramp), 0.0, self.robot.mass * 9.81)

@@ -26,8 +26,6 @@ from .expression import Affine, Inequality, RowBlock
 from .state import ModelState
 
 if TYPE_CHECKING:  # pragma: no cover
-    import pinocchio as pin
-
     from .feedback import FeedbackLaw
     from .formulation import Stack
 
@@ -100,9 +98,9 @@ class Contact(ABC):
         max_normal_force: upper bound on the normal force [N] for this step
             (inf unless a contact transition ramps it, see
             :meth:`~wbc.formulation.Stack.remove_contact`).
-        hold: a feedback law pulling the contact frame back to ``anchor``, its placement at the
-            first build after the contact was added (None: the rigid contact of thesis Eq. 65;
-            see :class:`tasks.contact.RigidContact`).
+        hold: a feedback law pulling the contact frame back to its placement at the first build
+            after the contact was added (None: the rigid contact of thesis Eq. 65; see
+            :class:`tasks.contact.RigidContact`).
     """
 
     name: str
@@ -112,7 +110,6 @@ class Contact(ABC):
     f_min: float
     max_normal_force: float = float("inf")
     hold: FeedbackLaw | None = None
-    anchor: pin.SE3 | None = None
 
     @property
     def block(self) -> str:
