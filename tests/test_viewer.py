@@ -6,12 +6,12 @@ import re
 import shutil
 import subprocess
 import tempfile
-import time
 
 import numpy as np
 import pytest
 
 import robots
+from devtools import screenshot_when
 from scenarios import Push, Scenario, run
 from wbc.viewer import Frame, MeshcatViewer, ViewerError
 
@@ -82,7 +82,7 @@ def _browser(*args, attempts=2, timeout=45):
 
 def test_recording_renders_in_headless_chromium(recording, tmp_path):
     path, _, _, _ = recording
-    pixels = _screenshot(f"file://{path}", tmp_path / "shot.png", 4000)
+    pixels = _screenshot(f"file://{path}", tmp_path / "shot.png")
     assert pixels.shape[:2] == (600, 800)
     assert pixels.std() > 0.05  # not a blank page
     # the robot is drawn: grey/blue link pixels in the middle column, where a blank scene has sky and floor only
@@ -199,13 +199,8 @@ def test_live_page_shows_the_robot_markers_and_status(tmp_path):
         titles = set(re.findall(r'<li class="title">([^<]*)</li>', dom))
         assert {"huron", "visuals", "pelvis_0", "markers", "com", "cop", "push", "support", "status"} <= titles
         # the page fills in as the server replays the scene over its websocket, the status text
-        # last; Debian's headless Chromium 156 takes its screenshot about 3 s after the load
-        # whatever --timeout says, sometimes before that node is drawn: try again for up to 60 s
-        deadline = time.monotonic() + 60.0
-        while True:
-            pixels = _screenshot(viewer.url, tmp_path / "live.png", 4000)
-            if _status_text_pixels(pixels) > 200 or time.monotonic() > deadline:
-                break
+        # last: the screenshot waits for its panels' meshes
+        pixels = _screenshot(viewer.url, tmp_path / "live.png", ready=_node("markers/status/1") + ".object.children[0].isMesh")
     finally:
         viewer.close()
     sky = np.median(pixels[80:320, :80], axis=(0, 1))
@@ -213,10 +208,19 @@ def test_live_page_shows_the_robot_markers_and_status(tmp_path):
     assert _status_text_pixels(pixels) > 200
 
 
-def _screenshot(url, path, wait_ms):
+def _node(path):
+    """JavaScript for the Meshcat scene node at ``/meshcat/<path>`` in the page's viewer."""
+    return "viewer.scene_tree.children.meshcat" + "".join(f".children['{k}']" for k in path.split("/"))
+
+
+def _screenshot(url, path, ready=_node("huron") + ".object.children.length > 0"):
+    """An 800 x 600 screenshot taken once the JavaScript condition ``ready`` holds (by default:
+    the robot is in the scene); pixels as floats in [0, 1]."""
     import matplotlib.image
 
-    _browser("--window-size=800,600", f"--timeout={wait_ms}", f"--screenshot={path}", url)
+    if BROWSER is None:
+        _browser()  # skips, or fails when the browser is required
+    screenshot_when(BROWSER, FLAGS, url, ready, path)
     return matplotlib.image.imread(str(path))[..., :3]
 
 
