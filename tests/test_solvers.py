@@ -224,6 +224,32 @@ def test_fallback_holds_the_previous_solution(huron_bent, caplog):
     assert "holding the previous solution" in caplog.text
 
 
+@pytest.mark.parametrize("solver_class", [WeightedQP, HierarchicalQP])
+def test_relaxed_fallback_keeps_the_equalities_and_gives_least_on_the_inequalities(huron_bent, caplog, solver_class):
+    stack, state, _ = standing_stack(huron_bent)
+    solver = solver_class(on_failure="relax")
+    solver.solve(stack.build(state))
+    _hold_posture_with_weak_motors(stack, huron_bent, state)
+    problem = stack.build(state)
+    with caplog.at_level("WARNING", logger="wbc.solvers"):
+        relaxed = solver.solve(problem)
+    assert not relaxed.ok and relaxed.relaxed and isinstance(relaxed.error, InfeasibleError)
+    assert solver.failures == 1 and "inequalities relaxed (torque_limits" in caplog.text
+    assert problem.violations(relaxed.x, 1e-6, inequalities=False) == []  # dynamics, contacts, the held posture
+    assert np.allclose(relaxed.tau, problem.tau(relaxed.x))
+    # what gives is what must: the held posture fixes q̈, so the torques can differ only by the forces
+    # the soles share; the relaxed forces leave less over the limits than the least-norm x does
+    eq = problem.equalities
+    naive = np.linalg.lstsq(eq.A, eq.lower, rcond=None)[0]
+    def excess(x):
+        return np.linalg.norm([v for name, v in problem.violations(x, 0.0) if name.startswith("torque_limits")])
+    assert 0.0 < excess(relaxed.x) < excess(naive)
+    assert excess(relaxed.x) == pytest.approx(np.linalg.norm([v for _, v in problem.violations(relaxed.x, 0.0)]),
+                                              rel=0.05)  # the friction pyramid all but met
+    with pytest.raises(ParameterError, match="relax"):
+        NullspaceSolver(on_failure="relax")
+
+
 @pytest.mark.parametrize("backend", ["daqp", "proxqp"])
 def test_workspace_is_updated_in_place(huron, backend):
     """One back-end workspace per level, set up once per layout and updated in place."""

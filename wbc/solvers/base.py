@@ -16,7 +16,7 @@ from ..problem import Problem
 
 log = logging.getLogger("wbc.solvers")
 
-FAILURE_POLICIES = ("raise", "previous")
+FAILURE_POLICIES = ("raise", "previous", "relax")
 
 
 @dataclass(slots=True)
@@ -27,6 +27,8 @@ class Solution:
         x: the decision vector; ``qdd`` and :meth:`force` view its blocks.
         tau: the actuated torques, τ = T x + t from the equations of motion.
         ok: False when this is a fallback after a failed solve (see ``error``).
+        relaxed: True for the ``on_failure="relax"`` fallback: the step's own problem solved
+            with its hard inequalities allowed to give (:meth:`violations` says by how much).
         status: back-end status per level.
         iterations: back-end iterations per level.
         solve_time: wall time of the solve [s].
@@ -48,6 +50,7 @@ class Solution:
     solve_time: float = 0.0
     error: Exception | None = None
     unsolved_priority: int | None = None
+    relaxed: bool = False
 
     @property
     def qdd(self) -> np.ndarray:
@@ -113,13 +116,24 @@ class Solver(ABC):
     last successful solution's torques (and, where the layouts share them, its
     accelerations and forces) with ``ok=False`` and the error attached, also
     across a change of contacts; it still raises if no solve ever succeeded.
+    ``on_failure="relax"`` (the QP solvers) logs the error and solves the same
+    step again with the hard inequalities (friction pyramid, CoP bounds, torque
+    and joint limits) as rows that may give, their violation weighted far above
+    every task, the equalities (equations of motion, contacts) still hard: the
+    torques fit the state of this step, where held ones fit a state up to
+    tens of milliseconds old. The result has ``ok=False`` and ``relaxed=True``;
+    if the relaxed QP fails too, the previous solution is held as above.
     ``failures`` counts the failed solves. ``verify=True`` re-checks every hard
     row after each solve (a debugging aid: the back ends report their status).
     """
 
+    relaxes = False  # whether on_failure="relax" is offered (a solver with a _relax of its own)
+
     def __init__(self, on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
         if on_failure not in FAILURE_POLICIES:
             raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {on_failure!r}")
+        if on_failure == "relax" and not self.relaxes:
+            raise ParameterError(f"{type(self).__name__} has no relaxed fallback: on_failure='relax' needs a QP solver")
         self.on_failure = on_failure
         self.tolerance = tolerance
         self.verify = verify
@@ -134,10 +148,12 @@ class Solver(ABC):
                 self._check_hard(problem, solution.x, solution.status, 0)
         except (InfeasibleError, SolverError) as exc:
             self.failures += 1
-            if self.on_failure == "raise" or self._last is None:
-                raise
-            log.warning("QP failed, holding the previous solution: %s", exc)
-            solution = self._last.held(problem, exc)
+            solution = self._relax(problem, exc) if self.on_failure == "relax" else None
+            if solution is None:
+                if self.on_failure == "raise" or self._last is None:
+                    raise
+                log.warning("QP failed, holding the previous solution: %s", exc)
+                solution = self._last.held(problem, exc)
         else:
             self._last = solution
         solution.solve_time = time.perf_counter() - start
@@ -156,6 +172,10 @@ class Solver(ABC):
 
     @abstractmethod
     def _solve(self, problem: Problem) -> Solution: ...
+
+    def _relax(self, problem: Problem, error: Exception) -> Solution | None:
+        """The ``"relax"`` fallback's solution, or None if it cannot be had (see the QP solvers)."""
+        return None
 
     def _check_hard(self, problem: Problem, x: np.ndarray, status: list[str], level: int,
                     inequalities: bool = True) -> None:

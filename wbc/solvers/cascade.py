@@ -108,8 +108,13 @@ class _Slacked:
         return self.H, self.g, self.K, self.lower, self.upper, self.sense
 
 
+RELAX_WEIGHT = 1e4  # a relaxed hard inequality's violation, relative to the largest task weight
+
+
 class HierarchicalQP(Solver):
     """Strict priorities over any number of levels, inequalities allowed at each.
+
+    It offers the ``on_failure="relax"`` fallback (:meth:`_relax`), and so does :class:`WeightedQP`.
 
     A level whose QP fails after a higher one was solved does not fail the
     step: the higher levels' optimum, which meets every hard constraint, is
@@ -142,6 +147,8 @@ class HierarchicalQP(Solver):
         shortcut, met_tolerance: see above.
     """
 
+    relaxes = True
+
     def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-9,
                  on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False,
                  shortcut: bool = True, met_tolerance: float = 1e-3) -> None:
@@ -155,6 +162,7 @@ class HierarchicalQP(Solver):
         self._backends: list = []
         self._slacked: defaultdict[int, _Slacked] = defaultdict(_Slacked)  # per level: the slack QP's matrices
         self._version: int | None = None
+        self._relax_version: int | None = None
 
     def _level(self, k: int):
         while len(self._backends) <= k:
@@ -270,6 +278,35 @@ class HierarchicalQP(Solver):
             self._K[stop:end] = soft.A
             np.add(soft.lower, slacks, out=self._lower[stop:end])
             np.add(soft.upper, slacks, out=self._upper[stop:end])
+
+    def _relax(self, problem: Problem, error: Exception) -> Solution | None:
+        """``on_failure="relax"``: one weighted QP over every task (priorities become weights, as in
+        :class:`WeightedQP`) with the hard equalities kept and each hard inequality given a slack
+        weighted ``RELAX_WEIGHT`` times the largest task weight; None if that QP fails too. Its own
+        back-end workspace, so the regular QP's warm start is untouched."""
+        if problem.version != self._relax_version:
+            self._relax_version = problem.version
+            self._relax_objective = _Objective(problem.objective, problem.metric)
+            self._relax_sense = sense_vector(np.ones(problem.n_eq, bool))
+            self._relax_slacked = _Slacked()
+            self._relax_backend = make_backend(self.backend, self.eps_abs)
+        H, g = self._relax_objective.compute(self.regularization)
+        soft, ineq, eq = problem.soft, problem.inequalities, problem.equalities
+        weights = [w for w in (problem.objective.weights, soft.weights) if w is not None and w.size]
+        heavy = RELAX_WEIGHT * max([1.0] + [float(w.max()) for w in weights])
+        loose = Rows(np.vstack([soft.A, ineq.A]), np.concatenate([soft.lower, ineq.lower]),
+                     np.concatenate([soft.upper, ineq.upper]), soft.names + ineq.names,
+                     weights=np.concatenate([soft.weights if soft.rows else np.zeros(0), np.full(ineq.rows, heavy)]))
+        H, g, K, lower, upper, sense = self._relax_slacked(H, g, eq.A, eq.lower, eq.upper, self._relax_sense, loose)
+        result = self._relax_backend.solve(H, g, K, lower, upper, sense)
+        x = result.z[: problem.n]
+        if not result.solved or not math.isfinite(x @ x):
+            log.warning("QP failed, and so did its relaxation [%s]: %s", result.status, error)
+            return None
+        given = ", ".join(f"{name} by {amount:.3g}" for name, amount in problem.violations(x, self.tolerance)[:4])
+        log.warning("QP failed, solved with its inequalities relaxed (%s): %s", given or "none given", error)
+        return Solution(x, problem.tau(x), problem.layout, problem, False, [result.status], [result.iterations],
+                        error=error, relaxed=True)
 
     def _raise_failure(self, problem: Problem, status: list[str], priority: int) -> None:
         """Name the hard rows that cannot be met: those violated at the least-squares
