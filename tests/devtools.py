@@ -6,17 +6,17 @@ after the load in Debian's Chromium 156), which on a slow machine comes before M
 page has replayed the whole scene. Here the test says what it waits for.
 """
 
+import asyncio
 import base64
+import contextlib
 import json
 import os
-import re
 import signal
 import subprocess
 import tempfile
 import time
 import urllib.request
 
-from tornado.ioloop import IOLoop
 from tornado.websocket import websocket_connect
 
 
@@ -26,34 +26,41 @@ class BrowserError(RuntimeError):
 
 def screenshot_when(browser, flags, url, ready_js, path, timeout=60.0, size=(800, 600)):
     """Open ``url``, poll ``ready_js`` (a JavaScript expression) until it is true, let two frames
-    draw, and write a PNG of the page to ``path``. Raises BrowserError if ``ready_js`` is still
-    false after ``timeout`` seconds, with the page's last value of it."""
-    with tempfile.TemporaryDirectory(prefix="chromium-", ignore_cleanup_errors=True) as profile:
-        cmd = [browser, *flags, f"--user-data-dir={profile}", "--remote-debugging-port=0",
-               f"--window-size={size[0]},{size[1]}", "about:blank"]
-        # its own process group, so that its renderer and GPU processes go with it
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                                start_new_session=True)
+    draw, and write a PNG of the page to ``path``. Raises BrowserError, with the end of Chromium's
+    log, if Chromium does not start, the page does not load, or ``ready_js`` is still false after
+    ``timeout`` seconds."""
+    with tempfile.TemporaryDirectory(prefix="chromium-", ignore_cleanup_errors=True) as profile, \
+            tempfile.TemporaryFile("w+") as log:
+        cmd = [browser, *flags, f"--user-data-dir={profile}", "--remote-debugging-port=0", "about:blank"]
+        # its own process group, so that its renderer and GPU processes go with it; its log in a
+        # file, which (unlike a pipe nobody reads) never fills and stalls it
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log, start_new_session=True)
         try:
-            port = _devtools_port(proc, timeout=30.0)
+            port = _devtools_port(proc, profile, timeout=30.0)
             page = _page_socket(port)
-            IOLoop(make_current=False).run_sync(lambda: _capture(page, url, ready_js, path, timeout, size),
-                                                timeout=timeout + 30.0)
+            asyncio.run(asyncio.wait_for(_capture(page, url, ready_js, path, timeout, size), timeout + 30.0))
+        except (BrowserError, asyncio.TimeoutError) as exc:
+            log.seek(0)
+            tail = "\n".join(log.read().splitlines()[-15:])
+            raise BrowserError(f"{exc or 'the DevTools session timed out'}\nchromium's log ends:\n{tail}") from exc
         finally:
-            os.killpg(proc.pid, signal.SIGKILL)
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
 
 
-def _devtools_port(proc, timeout):
+def _devtools_port(proc, profile, timeout):
+    """The port Chromium chose, from the ``DevToolsActivePort`` file it writes in its profile."""
     deadline = time.monotonic() + timeout
+    active = os.path.join(profile, "DevToolsActivePort")
     while time.monotonic() < deadline:
-        line = proc.stderr.readline()
-        match = re.search(r"DevTools listening on ws://[^:]+:(\d+)/", line)
-        if match:
-            return int(match.group(1))
-        if not line and proc.poll() is not None:
-            break
-    raise BrowserError("chromium did not open its DevTools port")
+        if proc.poll() is not None:
+            raise BrowserError(f"chromium exited with status {proc.returncode} before opening its DevTools port")
+        with contextlib.suppress(OSError, ValueError, IndexError):
+            with open(active) as f:
+                return int(f.read().split()[0])
+        time.sleep(0.05)
+    raise BrowserError(f"chromium did not open its DevTools port within {timeout:.0f} s")
 
 
 def _page_socket(port):
@@ -88,16 +95,16 @@ async def _capture(page, url, ready_js, path, timeout, size):
 
     try:
         await call("Emulation.setDeviceMetricsOverride", width=size[0], height=size[1], deviceScaleFactor=1, mobile=False)
-        await call("Page.navigate", url=url)
+        navigation = await call("Page.navigate", url=url)
+        if navigation.get("errorText"):
+            raise BrowserError(f"{url} did not load: {navigation['errorText']}")
         deadline = time.monotonic() + timeout
-        value = None
-        while time.monotonic() < deadline:
-            value = await evaluate(f"(function () {{ try {{ return !!({ready_js}); }} catch (e) {{ return false; }} }})()")
-            if value:
+        while True:
+            if await evaluate(f"(function () {{ try {{ return !!({ready_js}); }} catch (e) {{ return false; }} }})()"):
                 break
+            if time.monotonic() > deadline:
+                raise BrowserError(f"after {timeout:.0f} s the page still has not: {ready_js}")
             await evaluate("new Promise(function (done) { setTimeout(done, 200); })")
-        else:
-            raise BrowserError(f"after {timeout:.0f} s the page still has not: {ready_js}")
         await evaluate("new Promise(function (done) { requestAnimationFrame(function () { requestAnimationFrame(done); }); })")
         shot = await call("Page.captureScreenshot", format="png")
         with open(path, "wb") as f:

@@ -63,13 +63,18 @@ def test_viewer_does_not_change_the_run(recording):
         assert with_viewer.metrics[key] == without.metrics[key]
 
 
-def _browser(*args, attempts=2, timeout=45):
-    """Run headless Chromium with a fresh profile, retrying once if it hangs (seen with
-    ``--virtual-time-budget`` and a screenshot of Meshcat's render loop)."""
+def _require_browser():
+    """Skip without Chromium, or fail if CI requires it (WBC_REQUIRE_BROWSER)."""
     if BROWSER is None:
         if os.environ.get("WBC_REQUIRE_BROWSER"):
             pytest.fail("chromium is required (WBC_REQUIRE_BROWSER is set) but not installed")
         pytest.skip("Debian's chromium is not installed")
+
+
+def _browser(*args, attempts=2, timeout=45):
+    """Run headless Chromium with a fresh profile, retrying once if it hangs (seen with
+    ``--virtual-time-budget`` and a screenshot of Meshcat's render loop)."""
+    _require_browser()
     for attempt in range(attempts):
         with tempfile.TemporaryDirectory(prefix="chromium-") as profile:
             cmd = [BROWSER, *FLAGS, f"--user-data-dir={profile}", *args]
@@ -218,8 +223,7 @@ def _screenshot(url, path, ready=_node("huron") + ".object.children.length > 0")
     the robot is in the scene); pixels as floats in [0, 1]."""
     import matplotlib.image
 
-    if BROWSER is None:
-        _browser()  # skips, or fails when the browser is required
+    _require_browser()
     screenshot_when(BROWSER, FLAGS, url, ready, path)
     return matplotlib.image.imread(str(path))[..., :3]
 
