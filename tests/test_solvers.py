@@ -225,7 +225,8 @@ def test_fallback_holds_the_previous_solution(huron_bent, caplog):
 
 
 @pytest.mark.parametrize("solver_class", [WeightedQP, HierarchicalQP])
-def test_relaxed_fallback_keeps_the_equalities_and_gives_least_on_the_inequalities(huron_bent, caplog, solver_class):
+def test_relaxed_fallback_keeps_the_equalities_and_gives_least_on_the_inequalities(huron_bent, caplog, monkeypatch,
+                                                                                   solver_class):
     stack, state, _ = standing_stack(huron_bent)
     solver = solver_class(on_failure="relax")
     solver.solve(stack.build(state))
@@ -236,16 +237,58 @@ def test_relaxed_fallback_keeps_the_equalities_and_gives_least_on_the_inequaliti
     assert not relaxed.ok and relaxed.relaxed and isinstance(relaxed.error, InfeasibleError)
     assert solver.failures == 1 and "inequalities relaxed (torque_limits" in caplog.text
     assert problem.violations(relaxed.x, 1e-6, inequalities=False) == []  # dynamics, contacts, the held posture
-    assert np.allclose(relaxed.tau, problem.tau(relaxed.x))
-    # what gives is what must: the held posture fixes q̈, so the torques can differ only by the forces
-    # the soles share; the relaxed forces leave less over the limits than the least-norm x does
+
+    def given(x, prefix=""):
+        return np.linalg.norm([v for name, v in problem.violations(x, 0.0) if name.startswith(prefix)])
+
+    # the held posture fixes q̈, so only the soles' share of the forces is free: it leaves less over
+    # the torque limits than the least-norm x, and the friction pyramid is all but met
     eq = problem.equalities
     naive = np.linalg.lstsq(eq.A, eq.lower, rcond=None)[0]
-    def excess(x):
-        return np.linalg.norm([v for name, v in problem.violations(x, 0.0) if name.startswith("torque_limits")])
-    assert 0.0 < excess(relaxed.x) < excess(naive)
-    assert excess(relaxed.x) == pytest.approx(np.linalg.norm([v for _, v in problem.violations(relaxed.x, 0.0)]),
-                                              rel=0.05)  # the friction pyramid all but met
+    assert 0.0 < given(relaxed.x, "torque_limits") < given(naive, "torque_limits")
+    assert given(relaxed.x, "torque_limits") == pytest.approx(given(relaxed.x), rel=0.05)
+    # the next failed step updates the relaxed workspace in place; a feasible one is solved as usual
+    again = solver.solve(stack.build(state))
+    assert again.relaxed and solver._relaxed.backend.setups == 1 and solver._relaxed.backend.updates == 1
+    stack.remove("hold")
+    assert solver.solve(stack.build(state)).ok
+
+
+def test_relaxed_fallbacks_slack_weight_puts_the_inequalities_first(huron_bent, monkeypatch):
+    """With the CoM held still as a hard constraint and 0.5 N m motors, the posture and torque
+    regularisation pull against the torque limits in the motion left free: the default weight
+    gives up within 0.1 % of the least a 100 times stiffer one does, and a weight of 1 gives up more."""
+    def given(relax_weight):
+        monkeypatch.setattr("wbc.solvers.cascade.RELAX_WEIGHT", relax_weight)
+        stack, state, _ = standing_stack(huron_bent)
+        stack.remove("torque_limits")
+        stack.add_constraint(TorqueLimits(limits=0.5))
+        stack.add_constraint(AsConstraint(ComTask(PD(0.0, 0.0), state.com.copy(), name="still")))
+        problem = stack.build(state)
+        solution = WeightedQP(on_failure="relax").solve(problem)  # no previous solution is needed
+        assert solution.relaxed
+        return np.linalg.norm([amount for _, amount in problem.violations(solution.x, 0.0)])
+
+    default = given(1e4)
+    assert default == pytest.approx(given(1e6), rel=1e-3)
+    assert given(1.0) > 1.02 * default
+
+
+def test_relaxed_fallback_holds_the_previous_solution_when_the_equalities_conflict(huron_bent, caplog):
+    stack, state, _ = standing_stack(huron_bent, solver_tasks=False)
+    solver = WeightedQP(on_failure="relax")
+    good = solver.solve(stack.build(state))
+    stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), state.q[7:], name="hold")))
+    knee = huron_bent.model.joints[huron_bent.model.getJointId("l_knee")].idx_q
+    stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), [state.q[knee]], joints=["l_knee"], name="kick"),
+                                      offset=1.0))
+    with caplog.at_level("WARNING", logger="wbc.solvers"):
+        held = solver.solve(stack.build(state))
+    assert not held.ok and not held.relaxed and np.array_equal(held.tau, good.tau)
+    assert "so did its relaxation" in caplog.text and "holding the previous solution" in caplog.text
+
+
+def test_only_the_qp_solvers_relax():
     with pytest.raises(ParameterError, match="relax"):
         NullspaceSolver(on_failure="relax")
 

@@ -127,12 +127,10 @@ class Solver(ABC):
     row after each solve (a debugging aid: the back ends report their status).
     """
 
-    relaxes = False  # whether on_failure="relax" is offered (a solver with a _relax of its own)
-
     def __init__(self, on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
         if on_failure not in FAILURE_POLICIES:
             raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {on_failure!r}")
-        if on_failure == "relax" and not self.relaxes:
+        if on_failure == "relax" and type(self)._relax is Solver._relax:  # no _relax of its own
             raise ParameterError(f"{type(self).__name__} has no relaxed fallback: on_failure='relax' needs a QP solver")
         self.on_failure = on_failure
         self.tolerance = tolerance

@@ -108,6 +108,32 @@ class _Slacked:
         return self.H, self.g, self.K, self.lower, self.upper, self.sense
 
 
+class _WeightedStep:
+    """One weighted QP per control step: every task row in the objective (by weight), the rows given
+    as hard kept hard (the first ``n_eq`` of them equalities), the soft rows given slacked; its
+    objective, slack matrices and back-end workspace set up again only when the layout changes."""
+
+    def __init__(self, backend) -> None:
+        self.backend = backend
+        self.version: int | None = None
+
+    def solve(self, problem: Problem, hard: Rows, n_eq: int, soft: Rows, regularization: float):
+        """The back end's result and x, or None for x if the QP failed."""
+        if problem.version != self.version:
+            self.version = problem.version
+            self.objective = _Objective(problem.objective, problem.metric)
+            self.sense = sense_vector(np.arange(hard.rows) < n_eq)
+            self.slacked = _Slacked()
+            self.backend.reset()
+        H, g = self.objective.compute(regularization)
+        K, lower, upper, sense = hard.A, hard.lower, hard.upper, self.sense
+        if soft.rows:
+            H, g, K, lower, upper, sense = self.slacked(H, g, K, lower, upper, sense, soft)
+        result = self.backend.solve(H, g, K, lower, upper, sense)
+        x = result.z[: problem.n]
+        return result, (x if result.solved and math.isfinite(x @ x) else None)
+
+
 RELAX_WEIGHT = 1e4  # a relaxed hard inequality's violation, relative to the largest task weight
 
 
@@ -147,8 +173,6 @@ class HierarchicalQP(Solver):
         shortcut, met_tolerance: see above.
     """
 
-    relaxes = True
-
     def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-9,
                  on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False,
                  shortcut: bool = True, met_tolerance: float = 1e-3) -> None:
@@ -162,7 +186,7 @@ class HierarchicalQP(Solver):
         self._backends: list = []
         self._slacked: defaultdict[int, _Slacked] = defaultdict(_Slacked)  # per level: the slack QP's matrices
         self._version: int | None = None
-        self._relax_version: int | None = None
+        self._relaxed: _WeightedStep | None = None  # the "relax" fallback's QP, made at its first use
 
     def _level(self, k: int):
         while len(self._backends) <= k:
@@ -282,26 +306,23 @@ class HierarchicalQP(Solver):
     def _relax(self, problem: Problem, error: Exception) -> Solution | None:
         """``on_failure="relax"``: one weighted QP over every task (priorities become weights, as in
         :class:`WeightedQP`) with the hard equalities kept and each hard inequality given a slack
-        weighted ``RELAX_WEIGHT`` times the largest task weight; None if that QP fails too. Its own
-        back-end workspace, so the regular QP's warm start is untouched."""
-        if problem.version != self._relax_version:
-            self._relax_version = problem.version
-            self._relax_objective = _Objective(problem.objective, problem.metric)
-            self._relax_sense = sense_vector(np.ones(problem.n_eq, bool))
-            self._relax_slacked = _Slacked()
-            self._relax_backend = make_backend(self.backend, self.eps_abs)
-        H, g = self._relax_objective.compute(self.regularization)
-        soft, ineq, eq = problem.soft, problem.inequalities, problem.equalities
-        weights = [w for w in (problem.objective.weights, soft.weights) if w is not None and w.size]
-        heavy = RELAX_WEIGHT * max([1.0] + [float(w.max()) for w in weights])
+        weighted ``RELAX_WEIGHT`` times the largest task weight (times 1 if every weight is below 1);
+        None if that QP fails too. Its own back-end workspace, so the regular QP's warm start is
+        untouched."""
+        if self._relaxed is None:
+            self._relaxed = _WeightedStep(make_backend(self.backend, self.eps_abs))
+        soft, ineq = problem.soft, problem.inequalities
+        heavy = RELAX_WEIGHT * max(1.0, float(problem.objective.weights.max(initial=0.0)),
+                                   float(soft.weights.max(initial=0.0)))
         loose = Rows(np.vstack([soft.A, ineq.A]), np.concatenate([soft.lower, ineq.lower]),
                      np.concatenate([soft.upper, ineq.upper]), soft.names + ineq.names,
-                     weights=np.concatenate([soft.weights if soft.rows else np.zeros(0), np.full(ineq.rows, heavy)]))
-        H, g, K, lower, upper, sense = self._relax_slacked(H, g, eq.A, eq.lower, eq.upper, self._relax_sense, loose)
-        result = self._relax_backend.solve(H, g, K, lower, upper, sense)
-        x = result.z[: problem.n]
-        if not result.solved or not math.isfinite(x @ x):
-            log.warning("QP failed, and so did its relaxation [%s]: %s", result.status, error)
+                     weights=np.concatenate([soft.weights, np.full(ineq.rows, heavy)]))
+        try:
+            result, x = self._relaxed.solve(problem, problem.equalities, problem.n_eq, loose, self.regularization)
+        except SolverError as exc:  # a qpsolvers back end raises where the others report
+            result, x = exc, None
+        if x is None:
+            log.warning("QP failed, and so did its relaxation [%s]: %s", getattr(result, "status", result), error)
             return None
         given = ", ".join(f"{name} by {amount:.3g}" for name, amount in problem.violations(x, self.tolerance)[:4])
         log.warning("QP failed, solved with its inequalities relaxed (%s): %s", given or "none given", error)
@@ -333,25 +354,13 @@ class WeightedQP(HierarchicalQP):
     def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-6,
                  on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
         super().__init__(backend, regularization, eps_abs, on_failure=on_failure, tolerance=tolerance, verify=verify)
+        self._step: _WeightedStep | None = None
 
     def _solve(self, problem: Problem) -> Solution:
-        if problem.version != self._version:
-            self._version = problem.version
-            self._objective = _Objective(problem.objective, problem.metric)
-            equality = np.zeros(problem.hard.rows, bool)
-            equality[: problem.n_eq] = True
-            self._sense = sense_vector(equality)
-            self._backend = self._level(0)
-            self._backend.reset()
-        hard = problem.hard
-        H, g = self._objective.compute(self.regularization)
-        K, lower, upper, sense = hard.A, hard.lower, hard.upper, self._sense
-        if problem.soft.rows:
-            H, g, K, lower, upper, sense = self._slacked[0](H, g, K, lower, upper, sense, problem.soft)
-        result = self._backend.solve(H, g, K, lower, upper, sense)
-        x = result.z[: problem.n]
+        if self._step is None:
+            self._step = _WeightedStep(self._level(0))
+        result, x = self._step.solve(problem, problem.hard, problem.n_eq, problem.soft, self.regularization)
         status = [result.status]
-        if not result.solved or not math.isfinite(x @ x):
+        if x is None:
             self._raise_failure(problem, status, 1)
         return Solution(x, problem.tau(x), problem.layout, problem, True, status, [result.iterations])
-
