@@ -21,7 +21,7 @@ from tornado.websocket import websocket_connect
 
 
 class BrowserError(RuntimeError):
-    pass
+    """Chromium did not start, the page did not load, or it never showed what the test waits for."""
 
 
 def screenshot_when(browser, flags, url, ready_js, path, timeout=60.0, size=(800, 600)):
