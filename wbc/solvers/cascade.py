@@ -319,14 +319,15 @@ class HierarchicalQP(Solver):
                      weights=np.concatenate([soft.weights, np.full(ineq.rows, heavy)]))
         try:
             result, x = self._relaxed.solve(problem, problem.equalities, problem.n_eq, loose, self.regularization)
+            status = result.status
         except SolverError as exc:  # a qpsolvers back end raises where the others report
-            result, x = exc, None
+            x, status = None, str(exc)
         if x is None:
-            log.warning("QP failed, and so did its relaxation [%s]: %s", getattr(result, "status", result), error)
+            log.warning("QP failed, and so did its relaxation [%s]: %s", status, error)
             return None
         given = ", ".join(f"{name} by {amount:.3g}" for name, amount in problem.violations(x, self.tolerance)[:4])
         log.warning("QP failed, solved with its inequalities relaxed (%s): %s", given or "none given", error)
-        return Solution(x, problem.tau(x), problem.layout, problem, False, [result.status], [result.iterations],
+        return Solution(x, problem.tau(x), problem.layout, problem, False, [status], [result.iterations],
                         error=error, relaxed=True)
 
     def _raise_failure(self, problem: Problem, status: list[str], priority: int) -> None:
@@ -354,11 +355,9 @@ class WeightedQP(HierarchicalQP):
     def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-6,
                  on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
         super().__init__(backend, regularization, eps_abs, on_failure=on_failure, tolerance=tolerance, verify=verify)
-        self._step: _WeightedStep | None = None
+        self._step = _WeightedStep(self._level(0))
 
     def _solve(self, problem: Problem) -> Solution:
-        if self._step is None:
-            self._step = _WeightedStep(self._level(0))
         result, x = self._step.solve(problem, problem.hard, problem.n_eq, problem.soft, self.regularization)
         status = [result.status]
         if x is None:
