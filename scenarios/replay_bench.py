@@ -7,7 +7,8 @@ replay's torques are checked against the run's), with no simulator in the timing
 steps in every round; the figures are per phase of the stepping controller (its ``phase`` value:
 standing, single support, double support) or, for a controller without phases, for all steps:
 the median and 99th percentile over every round's steps, and over each step's fastest round (on a
-machine whose speed drifts from minute to minute, the figure that moves least).
+machine whose speed drifts from minute to minute, the figure that moves least), and the slowest
+step's fastest round (a phase switch, which builds a stack or compiles a layout, is one such step).
 ``wbc bench --replay SCENARIO``; the Core v2 issue's closed-loop goal is for
 ``thesis-80N-approach2`` (the standing controller, median ≤ 200 µs and p99 ≤ 600 µs on the
 machine of that issue), the stepping issue asks for single support within the same goals.
@@ -61,6 +62,7 @@ def replay_benchmark(scenario: Scenario, rounds: int = 6) -> dict:
             "steps": int(selected.shape[1]), "median_us": round(float(np.median(selected)), 1),
             "p99_us": round(float(np.percentile(selected, 99)), 1),
             "best_median_us": round(float(np.median(best)), 1), "best_p99_us": round(float(np.percentile(best, 99)), 1),
+            "best_max_us": round(float(best.max()), 1), "best_max_t": round(float(inputs[np.flatnonzero(mask)[best.argmax()]][0]), 3),
             "round_medians_us": [round(float(m), 1) for m in np.median(selected, axis=1)]}
     return report
 
@@ -74,5 +76,6 @@ def format_replay(report: dict) -> str:
         medians = ", ".join(f"{m:.0f}" for m in entry["round_medians_us"])
         lines.append(f"  {name.replace('_', ' '):15s} {entry['steps']:5d} steps   median {entry['median_us']:7.1f} us   "
                      f"p99 {entry['p99_us']:7.1f} us   each step's fastest round: median {entry['best_median_us']:7.1f} "
-                     f"us, p99 {entry['best_p99_us']:7.1f} us   (round medians: {medians})")
+                     f"us, p99 {entry['best_p99_us']:7.1f} us, max {entry['best_max_us']:7.1f} us at {entry['best_max_t']:.3f} s   "
+                     f"(round medians: {medians})")
     return "\n".join(lines)

@@ -24,6 +24,7 @@ f_min = 0, the default. The test suite checks both by linear programming.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -71,8 +72,14 @@ def corner_generator(corners: np.ndarray) -> np.ndarray:
 
 def least_norm_corner_map(corners: np.ndarray) -> np.ndarray:
     """G⁺ (3k x 6): the corner forces of least norm that produce a wrench. ‖G⁺ w‖² is the
-    corner formulation's force regularisation ‖f‖² at its optimum for that wrench."""
-    return np.linalg.pinv(corner_generator(corners))
+    corner formulation's force regularisation ‖f‖² at its optimum for that wrench. (Computed once
+    per set of corners: the stepping controller builds its stacks' contacts in the control loop.)"""
+    return _least_norm(tuple(map(tuple, np.asarray(corners, float).tolist()))).copy()
+
+
+@lru_cache(maxsize=64)
+def _least_norm(corners: tuple) -> np.ndarray:
+    return np.linalg.pinv(corner_generator(np.array(corners)))
 
 
 def corner_distribution(sole: SoleRectangle, wrench: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ from test_solvers import MU
 from wbc.testing import check_solution, corners_can_produce
 from tasks import (ComTask, ForceRegularizationTask, PlanarContact, PointContact, PostureTask, TorqueLimits,
                    WrenchCone)
-from tasks.wrench_cone import corner_distribution, corner_generator
+from tasks.wrench_cone import corner_distribution, corner_generator, least_norm_corner_map
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.balance import centroidal_moment_pivot
 from wbc.cop import cop_from_wrenches
@@ -387,3 +387,14 @@ def test_each_contacts_world_wrench_is_the_one_of_its_point_forces(huron_bent):
     points, forces = planar.point_forces(state, wrench)
     np.testing.assert_allclose(cop_from_wrenches([origin], [force], [torque]),
                                cop_from_wrenches(points, forces, np.zeros_like(points)), atol=1e-9)
+
+
+def test_the_least_norm_corner_map_is_the_generators_pseudo_inverse_and_the_callers_own(huron):
+    corners = PlanarContact(huron, "left").corners
+    G = corner_generator(corners)
+    first = least_norm_corner_map(corners)
+    np.testing.assert_allclose(G @ first, np.eye(6), atol=1e-12)
+    first[:] = 0.0  # a caller's copy: the next caller gets the map, not this
+    np.testing.assert_allclose(least_norm_corner_map(corners), np.linalg.pinv(G), atol=1e-15)
+    shrunk = PlanarContact(huron, "left", margin=0.02).corners
+    np.testing.assert_allclose(least_norm_corner_map(shrunk), np.linalg.pinv(corner_generator(shrunk)), atol=1e-15)

@@ -79,6 +79,15 @@ def test_low_pass_attenuates_and_passes_dc():
         LowPass(600.0, 1000.0)
 
 
+def test_low_pass_filters_with_one_design_are_independent():
+    """Filters of the same design share its coefficients (designed once) but not their state."""
+    f, g = LowPass(5.0, 1000.0), LowPass(5.0, 1000.0)
+    assert f.b is g.b and not f.b.flags.writeable
+    steps = [f(1.0 if k else 0.0) for k in range(20)]
+    assert g(0.0) == 0.0 and steps[-1] > 0.0  # g starts at rest whatever f has seen
+    assert LowPass(5.0, 500.0).b is not f.b
+
+
 def test_the_printed_ooura_mori_rule_agrees_where_it_should():
     """Eq. 31–34 on the reaching-time integral mapped to (0, ∞): the closed forms at M = 5,
     tanh-sinh on the variable power law at M = 10 (see wbc.reaching_time on why M matters)."""

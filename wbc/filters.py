@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy import signal
 
@@ -19,8 +21,7 @@ class LowPass:
     def __init__(self, cutoff_hz: float, sample_hz: float, order: int = 2) -> None:
         if not 0 < cutoff_hz < sample_hz / 2:
             raise ParameterError(f"cut-off {cutoff_hz} Hz must be in (0, {sample_hz / 2}) Hz")
-        self.b, self.a = signal.butter(order, cutoff_hz, fs=sample_hz)
-        self._zi_unit = signal.lfilter_zi(self.b, self.a)
+        self.b, self.a, self._zi_unit = _butterworth(order, float(cutoff_hz), float(sample_hz))
         self._z: np.ndarray | None = None
 
     def __call__(self, x: float) -> float:
@@ -36,3 +37,15 @@ class LowPass:
 
     def reset(self) -> None:
         self._z = None
+
+
+@lru_cache(maxsize=64)
+def _butterworth(order: int, cutoff_hz: float, sample_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The filter's coefficients b, a and its unit steady state, designed once per (order, cut-off, rate)
+    and shared, read-only: scipy's design took 0.3 ms, and the stepping controller makes a standing
+    controller, with three filters, in the control step that hands back to it."""
+    b, a = signal.butter(order, cutoff_hz, fs=sample_hz)
+    zi = signal.lfilter_zi(b, a)
+    for array in (b, a, zi):
+        array.setflags(write=False)
+    return b, a, zi

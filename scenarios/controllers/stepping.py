@@ -339,9 +339,13 @@ class Standing(Phase):
         if ctrl.stepping.state.step:  # the loop reads the active state before the next step
             self.controller.state.update(ctrl.stepping.state.q, ctrl.stepping.state.v)
         self.since = t
+        self.runs = 0
 
     def run(self, ctrl, t, q, v, m):
         tau, info = self.controller.compute(q, v, m.cop, m.normal_force, not m.substituted)
+        self.runs += 1
+        if self.runs > 1:  # not in this controller's first step, which compiles its layout
+            ctrl.renew_stack()
         state = self.controller.state
         # the support the standing controller stands on (a foot bouncing off the ground under a hard
         # push is no reason to wait)
@@ -355,6 +359,7 @@ class Standing(Phase):
             elif ctrl.gains.step_check and not ctrl.planner.worth_stepping(state, plan, ctrl.gains.sole_margin):
                 plan = None  # standing on both feet does better than this step would
             if plan is not None:
+                ctrl.renew_stack()
                 nxt = Swing(ctrl, plan, t, m)
                 ctrl.stepping.qp.hold_from(self.controller.qp.last)  # should the stepping QP fail at once
         return tau, ctrl.record(info.solution, state, values, margin, None), nxt
@@ -492,7 +497,7 @@ class Landing(Phase):
             nxt = Standing(ctrl, state.q[7:].copy(), reference, t)
             # should its first QP fail, the standing controller holds this step's torques
             nxt.controller.qp.hold_from(solution)
-            ctrl.stepping = SteppingStack(ctrl.robot, g, ctrl.mu)  # a fresh stack with both soles for the next step
+            ctrl.used_stack = True  # the next step gets a fresh one (renew_stack), not in this control step
         return solution.tau, info, nxt
 
 
@@ -526,6 +531,7 @@ class SteppingRecovery(Controller):
         self.planner = StepPlanner(robot, self.gains.planner, self.gains.lift_ramp + self.gains.step_duration,
                                    self.gains.sole_margin)
         self.stepping = SteppingStack(robot, self.gains, mu)
+        self.used_stack = False  # whether ``stepping`` has carried a step (see renew_stack)
         self._steps: list[dict] = []
         self._curves: dict[str, tuple] = {}
         self.swing_ik = SwingLegIK(robot, dt) if self.gains.swing == "ik" else None
@@ -540,6 +546,15 @@ class SteppingRecovery(Controller):
     def state(self) -> ModelState:
         phase = self.phase
         return phase.controller.state if isinstance(phase, Standing) else self.stepping.state
+
+    def renew_stack(self) -> None:
+        """A fresh stack with both soles for the next step, if the last step's is still in place. The
+        standing phase asks for it in its second control step (or when it decides a step): built in
+        the step that hands back to the standing controller, with that controller, it made that
+        control step 4.5 ms long (bent-knee HURON, 150 N forward; 0.5 ms is usual)."""
+        if self.used_stack:
+            self.stepping = SteppingStack(self.robot, self.gains, self.mu)
+            self.used_stack = False
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
         tau, info, self.phase = self.phase.run(self, t, q, v, measurement)
