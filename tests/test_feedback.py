@@ -80,11 +80,15 @@ def test_low_pass_attenuates_and_passes_dc():
 
 
 def test_low_pass_filters_with_one_design_are_independent():
-    """Filters of the same design share its coefficients (designed once) but not their state."""
-    f, g = LowPass(5.0, 1000.0), LowPass(5.0, 1000.0)
-    assert f.b is g.b and not f.b.flags.writeable
-    steps = [f(1.0 if k else 0.0) for k in range(20)]
-    assert g(0.0) == 0.0 and steps[-1] > 0.0  # g starts at rest whatever f has seen
+    """Filters of the same design share its coefficients (designed once, read-only) but not their
+    state: a filter made after another has run answers the same inputs as the first did."""
+    inputs = [0.0] + [1.0] * 19 + [-2.0] * 10
+    f = LowPass(5.0, 1000.0)
+    first = [f(x) for x in inputs]
+    g = LowPass(5.0, 1000.0)
+    assert f.b is g.b and not any(array.flags.writeable for array in (g.b, g.a, g._zi_unit))
+    assert [g(x) for x in inputs] == first
+    assert LowPass(5.0, 1000.0)(3.0) == pytest.approx(3.0)  # it starts at steady state on its first sample
     assert LowPass(5.0, 500.0).b is not f.b
 
 

@@ -34,7 +34,10 @@ def test_a_stepping_replay_makes_the_runs_torques_in_every_phase():
     assert sum(p["steps"] for p in phases.values()) == 1000
     for entry in phases.values():
         assert len(entry["round_medians_us"]) == 2 and 0 < entry["best_median_us"] <= entry["p99_us"]
-        assert entry["best_p99_us"] <= entry["best_max_us"] and 0.0 <= entry["best_max_t"] < 1.0
+        assert entry["best_p99_us"] <= entry["best_max_us"]
+    # the slowest step of each stepping phase is one of that phase's steps, after the push at 0.2 s
+    # (the run's first control step, which compiles the first layout, is a standing one)
+    assert phases["single_support"]["best_max_t"] > 0.2 and phases["double_support"]["best_max_t"] > 0.2
     assert "single support" in format_replay(report)
     with pytest.raises(ParameterError, match="rounds"):
         replay_benchmark(scenario, rounds=0)

@@ -103,3 +103,25 @@ def test_step_records_are_the_landed_steps():
     (record,) = step_records(steps)
     assert record["length_x_m"] == pytest.approx(0.28) and record["duration_s"] == pytest.approx(0.32)
     assert record["touchdown_error_x_m"] == pytest.approx(-0.02) and record["touchdown_error_y_m"] == pytest.approx(0.01)
+
+
+def test_the_next_steps_stack_built_after_the_hand_over_changes_no_torque(monkeypatch):
+    """The stepping stack for the next step is built in the standing phase's second control step
+    (the hand-over builds the standing controller): the torques are those of building it in the
+    hand-over itself, to the bit, through a step, the standing controller's return and a second step."""
+    from scenarios.controllers.stepping import Standing
+
+    pushes = (Push((150.0, 0.0, 0.0), 0.2, 0.1, height=0.1), Push((200.0, 0.0, 0.0), 1.1, 0.1, height=0.1))
+    scenario = Scenario("two-steps", robot="huron_bent", controller="stepping", duration=1.5, pushes=pushes)
+    later = run(scenario).log
+    phase = later["phase"]
+    switches = phase[np.flatnonzero(np.diff(phase)) + 1].tolist()
+    assert switches[:4] == [1.0, 2.0, 0.0, 1.0]  # a step, the standing controller back, a second step
+    built_in_the_hand_over = Standing.__init__
+
+    def hand_over(self, ctrl, *args):
+        built_in_the_hand_over(self, ctrl, *args)
+        ctrl.renew_stack()
+
+    monkeypatch.setattr(Standing, "__init__", hand_over)
+    assert np.array_equal(run(scenario).log["tau"], later["tau"])
