@@ -496,8 +496,7 @@ class Landing(Phase):
             reference = np.array([self.centre[0], self.centre[1], state.com[2]])
             nxt = Standing(ctrl, state.q[7:].copy(), reference, t)
             # should its first QP fail, the standing controller holds this step's torques
-            nxt.controller.qp.hold_from(solution)
-            ctrl.used_stack = True  # the next step gets a fresh one (renew_stack), not in this control step
+            nxt.controller.qp.hold_from(solution)  # the next step's stack comes later (renew_stack)
         return solution.tau, info, nxt
 
 
@@ -531,7 +530,6 @@ class SteppingRecovery(Controller):
         self.planner = StepPlanner(robot, self.gains.planner, self.gains.lift_ramp + self.gains.step_duration,
                                    self.gains.sole_margin)
         self.stepping = SteppingStack(robot, self.gains, mu)
-        self.used_stack = False  # whether ``stepping`` has carried a step (see renew_stack)
         self._steps: list[dict] = []
         self._curves: dict[str, tuple] = {}
         self.swing_ik = SwingLegIK(robot, dt) if self.gains.swing == "ik" else None
@@ -548,13 +546,12 @@ class SteppingRecovery(Controller):
         return phase.controller.state if isinstance(phase, Standing) else self.stepping.state
 
     def renew_stack(self) -> None:
-        """A fresh stack with both soles for the next step, if the last step's is still in place. The
-        standing phase asks for it in its second control step (or when it decides a step): built in
+        """A fresh stack with both soles for the next step, if the last step's is still in place (its
+        state has been updated: a fresh stack's has not). The standing phase asks for it in its second control step (or when it decides a step): built in
         the step that hands back to the standing controller, with that controller, it made that
         control step 4.5 ms long (bent-knee HURON, 150 N forward; 0.5 ms is usual)."""
-        if self.used_stack:
+        if self.stepping.state.step:
             self.stepping = SteppingStack(self.robot, self.gains, self.mu)
-            self.used_stack = False
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, measurement: Measurement) -> tuple[np.ndarray, StepInfo]:
         tau, info, self.phase = self.phase.run(self, t, q, v, measurement)
