@@ -50,11 +50,14 @@ def joint_selection(robot: Robot, joints: Sequence[str] | None, what: str) -> tu
 
 def vector(value, size: int, what: str) -> np.ndarray:
     """A float vector of ``size`` entries (a scalar is broadcast)."""
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        arr = np.full(size, float(arr))
-    if arr.shape != (size,):
-        raise FormulationError(f"{what}: expected {size} values, got shape {arr.shape}")
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
+        arr = value  # what np.asarray would return, without its cost: references are set every step
+    else:
+        arr = np.asarray(value, dtype=float)
+        if arr.ndim == 0:
+            arr = np.full(size, float(arr))
+        if arr.shape != (size,):
+            raise FormulationError(f"{what}: expected {size} values, got shape {arr.shape}")
     if not np.isfinite(arr).all():  # the method: np.all's wrapper costs more than the check, every step
         raise FormulationError(f"{what}: non-finite values {arr}")
     return arr

@@ -13,7 +13,7 @@ from tasks import (ComTask, ForceRegularizationTask, PlanarContact, PointContact
                    WrenchCone)
 from tasks.wrench_cone import corner_distribution, corner_generator, least_norm_corner_map
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
-from wbc.balance import centroidal_moment_pivot
+from wbc.balance import centroidal_moment_pivot, ground_reaction
 from wbc.cop import cop_from_wrenches
 from wbc.errors import FormulationError, ParameterError
 from wbc.task import Contact
@@ -350,6 +350,14 @@ def test_the_qp_contact_resultant_is_the_momentum_rate_less_gravity(huron_bent):
     assert abs(rate.angular[:2]).max() > 1.0  # the rate is not zero: the shift is something to check
     cmp = centroidal_moment_pivot(state.com, force)
     np.testing.assert_allclose(cmp - cop[:2], [rate.angular[1] / force[2], -rate.angular[0] / force[2]], atol=1e-9)
+    # the same force and CoP from the momentum rate alone (what the stepping controller logs)
+    np.testing.assert_allclose(solution.momentum_rate(), rate.vector, atol=1e-9 * weight)
+    for height in (0.0, 0.03):
+        centroidal_force, centroidal_cop = ground_reaction(state.com, solution.momentum_rate(), robot.mass, height)
+        resultant_force, resultant_cop = solution.contact_resultant(ground_height=height)
+        np.testing.assert_allclose(centroidal_force, resultant_force, atol=1e-6 * weight)
+        np.testing.assert_allclose(centroidal_cop, resultant_cop[:2], atol=1e-8)
+    assert np.isnan(ground_reaction(state.com, [0.0, 0.0, -1.5 * weight, 0.0, 0.0, 0.0], robot.mass)[1]).all()  # F_z < 0
     moment = np.zeros(3)  # and the CoP is where the contact forces have no horizontal moment
     for name in solution.problem.contacts:
         points, forces = solution.point_forces(name)

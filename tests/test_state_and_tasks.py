@@ -12,7 +12,7 @@ import pytest
 from conftest import random_state
 from tasks import (AngularMomentumTask, CentroidalMomentumTask, ComTask, FrameOrientationTask, FramePositionTask,
                    FrameTask, LinearMomentumTask, PostureTask)
-from wbc import PD, ModelState, Stack, StateError
+from wbc import PD, FormulationError, ModelState, Stack, StateError
 from wbc.testing import check_task, measured_rate
 
 def second_difference(f, model, q, v, a):
@@ -167,6 +167,22 @@ def test_frame_tasks_with_gains_pull_the_frame_towards_its_reference(robot, rng)
         stack.add(task)
     np.testing.assert_allclose(pose.compute(state).target, kp * towards - kd * twist - drift, atol=1e-9)
     np.testing.assert_allclose(orientation.compute(state).target, (kp * towards - kd * twist - drift)[3:], atol=1e-9)
+
+
+def test_bad_references_are_rejected_by_name():
+    """A task's reference must be finite and of its size; a float array of that size is taken as it is."""
+    task = LinearMomentumTask(PD(10.0), np.zeros(3), name="L_xy")
+    for bad, match in ((np.array([0.0, np.nan, 0.0]), "L_xy reference: non-finite"),
+                       ([0.0, 0.0, np.inf], "L_xy reference: non-finite"),
+                       (np.zeros(2), "L_xy reference: expected 3 values"),
+                       (np.zeros(3, dtype=np.float32) + np.float32("nan"), "non-finite")):
+        with pytest.raises(FormulationError, match=match):
+            task.set_reference(bad)
+    with pytest.raises(FormulationError, match="L_xy reference velocity: non-finite"):
+        task.set_reference(np.zeros(3), np.array([np.nan, 0.0, 0.0]))
+    huge = np.array([1e200, -1e200, 0.0])
+    task.set_reference(huge, 2.5)
+    assert task.position is huge and np.array_equal(task.velocity, np.full(3, 2.5))
 
 
 def test_bad_state_is_rejected(huron):

@@ -171,7 +171,7 @@ def test_the_capture_point_reference_asks_for_the_cop_that_slows_it_most(huron):
     planner = StepPlanner(huron, PlannerGains(), 0.3)
     margin = 0.015
     sole = planner.polygon(state, ["right"], margin)
-    s.follow_capture_point(sole, None, 0.0, state.com[2])
+    s.follow_capture_point(sole, None, 0.0, state.com[2], capture_point(state.com, state.com_velocity))
     omega2 = 9.81 / state.com[2]
     cop = nearest_in_polygon(capture_point(state.com, state.com_velocity), sole)
     toe = state.frame_placement(planner.sole_frames["right"]).translation[0] + huron.foot("right").sole.front - margin
@@ -180,8 +180,8 @@ def test_the_capture_point_reference_asks_for_the_cop_that_slows_it_most(huron):
     assert desired[:2] == pytest.approx(huron.mass * omega2 * (state.com[:2] - cop))
     both = planner.polygon(state, ["left", "right"], margin)
     goal = both.mean(axis=0)
-    s.follow_capture_point(both, goal, 3.0, state.com[2])
     xi = capture_point(state.com, state.com_velocity)
+    s.follow_capture_point(both, goal, 3.0, state.com[2], xi)
     pulled = nearest_in_polygon(xi + 3.0 / np.sqrt(omega2) * (xi - goal), both)
     assert s.linear.desired_rate(state)[:2] == pytest.approx(huron.mass * omega2 * (state.com[:2] - pulled))
 

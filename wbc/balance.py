@@ -88,6 +88,27 @@ def centroidal_moment_pivot(com: np.ndarray, force: np.ndarray, ground_height: f
     return c[:2] - (c[2] - ground_height) * f[:2] / f[2]
 
 
+def ground_reaction(com: np.ndarray, momentum_rate: np.ndarray, mass: float, ground_height: float = 0.0,
+                    gravity: float = GRAVITY) -> tuple[np.ndarray, np.ndarray]:
+    """The contacts' net force F (world, 3) and their centre of pressure on the ground plane
+    z = ``ground_height`` (x, y) from the centroidal momentum rate ḣ = [L̇, Ḣ] (about the CoM, world
+    axes): F = L̇ + m g ẑ and, from the identities of this module's docstring with the CoM
+    c_z − z_g above that plane, p_x = c_x − (Ḣ_y + (c_z − z_g) F_x) / F_z and
+    p_y = c_y + (Ḣ_x − (c_z − z_g) F_y) / F_z (NaN when F_z is not positive). Wherever the
+    floating base's rows of the equations of motion hold (a QP's solution), this is the CoP of
+    the contact wrenches themselves (:meth:`wbc.solvers.Solution.contact_resultant`), at the cost
+    of one product with the centroidal momentum matrix instead of a wrench per contact."""
+    rate = np.asarray(momentum_rate, float)
+    c = np.asarray(com, float)
+    force = rate[:3].copy()
+    force[2] += mass * gravity
+    if not force[2] > 1e-9:
+        return force, np.full(2, np.nan)
+    height = c[2] - ground_height
+    return force, np.array([c[0] - (rate[4] + height * force[0]) / force[2],
+                            c[1] + (rate[3] - height * force[1]) / force[2]])
+
+
 def capturable_impulse(mass: float, com_height: float, com_x: float, stance_edge: float, new_edge: float,
                        step_time: float, gravity: float = GRAVITY) -> float:
     """The largest horizontal impulse [N s] the linear inverted pendulum captures with one step: the CoP

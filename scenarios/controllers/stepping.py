@@ -60,7 +60,7 @@ from tasks import (AngularMomentumTask, AsTask, ForceRegularizationTask, FrameOr
                    LinearMomentumTask, PlanarContact, PostureTask, TorqueLimits)
 from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.controller import Controller, Measurement, StepInfo
-from wbc.balance import GRAVITY, capture_point, centroidal_moment_pivot, nearest_in_polygon, polygon_margin
+from wbc.balance import GRAVITY, centroidal_moment_pivot, ground_reaction, nearest_in_polygon, polygon_margin
 from wbc.errors import ParameterError
 from wbc.trajectories import BezierCom, GaussianSwing
 
@@ -298,15 +298,16 @@ class SteppingStack:
         """The QP at the state last updated (``self.state.update(q, v)``)."""
         return self.qp.solve(self.stack.build(self.state, t))
 
-    def follow_capture_point(self, polygon: np.ndarray, goal: np.ndarray | None, gain: float, height: float) -> None:
+    def follow_capture_point(self, polygon: np.ndarray, goal: np.ndarray | None, gain: float, height: float,
+                             xi: np.ndarray) -> None:
         """Set the CoM tasks' references so that L̇_xy = m ω² (c − p) with p the CoP that drives the
-        capture point ξ = c + ċ/ω (Eq. 61) to ``goal`` as ξ̇ = −gain (ξ − goal), clipped to ``polygon``
-        (with no goal, p is the polygon's point nearest ξ: the CoP that slows ξ the most). The height
-        is held at ``height``. The linear inverted pendulum's ξ̇ = ω (ξ − p) gives the rest."""
+        capture point ``xi`` (the planner's: ξ = c + ċ/ω, Eq. 61, with its share of the angular
+        momentum) to ``goal`` as ξ̇ = −gain (ξ − goal), clipped to ``polygon`` (with no goal, p is the
+        polygon's point nearest ξ: the CoP that slows ξ the most). The height is held at ``height``.
+        The linear inverted pendulum's ξ̇ = ω (ξ − p) gives the rest."""
         state = self.state
         c, dc = state.com, state.com_velocity
         omega = np.sqrt(GRAVITY / c[2])
-        xi = capture_point(c, dc)
         cop = xi if goal is None else xi + gain / omega * (xi - np.asarray(goal, float)[:2])
         cop = self.cop_target = nearest_in_polygon(cop, polygon)
         acceleration = np.zeros(3)
@@ -404,7 +405,7 @@ class Swing(Phase):
         s.state.update(q, v)
         if g.single_support_com == "capture":
             stance = ctrl.planner.polygon(s.state, [plan.stance], g.sole_margin)  # the lift-off ramp too
-            s.follow_capture_point(stance, None, 0.0, self.hold[2])
+            s.follow_capture_point(stance, None, 0.0, self.hold[2], ctrl.planner.cops(s.state)[2])
         else:  # "hold" decelerates the CoM with the CoP at the edge of the stance sole
             c, dc, ddc = self.path.sample(t) if g.single_support_com == "bezier" else (self.hold, 0.0, 0.0)
             s.linear.set_reference(c, dc, ddc)
@@ -469,7 +470,7 @@ class Landing(Phase):
         s.state.update(q, v)
         polygon = ctrl.planner.polygon(s.state, list(ctrl.robot.feet), g.sole_margin)
         if g.single_support_com == "capture":
-            s.follow_capture_point(polygon, self.centre, g.capture_gain, self.height)
+            s.follow_capture_point(polygon, self.centre, g.capture_gain, self.height, ctrl.planner.cops(s.state)[2])
         else:
             c, dc, ddc = self.path.sample(t)
             s.linear.set_reference(c, dc, ddc)
@@ -482,7 +483,7 @@ class Landing(Phase):
         nxt: Phase = self
         # the step was not enough if the capture point is outside the new support (shrunk by the sole
         # margin): the linear inverted pendulum cannot be stopped there without another step
-        margin = polygon_margin(capture_point(state.com, state.com_velocity), polygon)
+        margin = polygon_margin(ctrl.planner.cops(state)[2], polygon)
         plan = None
         if margin < 0 and elapsed > g.touchdown_ramp:  # the trailing foot steps, if that helps
             plan = ctrl.planner.plan(state, {side: foot.normal_force for side, foot in m.feet.items()},
@@ -579,9 +580,9 @@ class SteppingRecovery(Controller):
         out.update({"cop_target_x": target[0], "cop_target_y": target[1]})
         # what the QP's contact forces do while it steps: their CoP, and the CMP the capture point
         # diverges from (NaN standing, without support, or when the QP failed and its last forces are
-        # held; 31 us a step)
+        # held), from the momentum rate at the QP's q̈ (6 us a step; from the contact wrenches, 31 us)
         if stepping and solution is not None and solution.ok:
-            force, cop = solution.contact_resultant()
+            force, cop = ground_reaction(state.com, solution.momentum_rate(), state.mass)
             cmp = centroidal_moment_pivot(state.com, force)
         else:
             cop = cmp = NAN3

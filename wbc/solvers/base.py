@@ -82,6 +82,11 @@ class Solution:
             return total, np.full(3, np.nan)
         return total, cop_from_wrenches(points, forces, torques, ground_height, min_normal=0.0)
 
+    def momentum_rate(self) -> np.ndarray:
+        """The centroidal momentum rate [L̇, Ḣ] (6,) at this solution's q̈: Ag q̈ + Ȧg q̇ at the problem's state."""
+        state = self.problem.state
+        return state.Ag @ self.qdd + state.Ag_drift
+
     def normal_force(self, contact: str) -> float:
         """The normal force of a contact [N]."""
         return self.problem.contacts[contact].normal_force(self.force(contact))
