@@ -125,3 +125,27 @@ def test_the_next_steps_stack_built_after_the_hand_over_changes_no_torque(monkey
 
     monkeypatch.setattr(Standing, "__init__", hand_over)
     assert np.array_equal(run(scenario).log["tau"], later["tau"])
+
+
+def test_the_swing_sole_always_has_its_contact_or_its_task(monkeypatch):
+    """From lift-off to touchdown every QP holds the swing sole by its contact (while the force
+    ramps out) or by the swing task: the step in which the ramp ends removes the contact and adds
+    the task together (before, that one step had neither, and the momentum tasks swung the free
+    foot as they pleased)."""
+    from scenarios.controllers.stepping import SteppingStack
+
+    seen = []
+    solve = SteppingStack.solve
+
+    def watched(self, t):
+        solution = solve(self, t)
+        free = set(self.robot.feet) - set(solution.problem.contacts)
+        seen.append((sorted(free), any(term is self.swing_task for term, _ in solution.problem.objective.owners)))
+        return solution
+
+    monkeypatch.setattr(SteppingStack, "solve", watched)
+    pushes = (Push((150.0, 0.0, 0.0), 0.2, 0.1, height=0.1),)
+    result = run(Scenario("lift-off", robot="huron_bent", controller="stepping", duration=0.6, pushes=pushes))
+    assert result.metrics["steps"], "it did not step"
+    single_support = [tracked for free, tracked in seen if free]
+    assert len(single_support) > 100 and all(single_support)

@@ -268,11 +268,15 @@ class Stack:
         """Write every term at ``state`` (and advance contact ramps to time ``t`` [s])."""
         if state.robot is not self.robot:
             raise FormulationError("the state belongs to another robot than this stack")
-        if self._ramps:
-            self._advance(t)
+        self.advance(t)
         return self.compile().write(state)
 
-    def _advance(self, t: float | None) -> None:
+    def advance(self, t: float | None) -> None:
+        """Advance the contacts' force ramps to time ``t`` [s]: a lift-off whose ramp is over removes
+        its contact now (:meth:`build` does this first; a controller that adds a task in the contact's
+        place calls it before, so that the two changes make one structure, compiled once)."""
+        if not self._ramps:
+            return
         if t is None:
             raise FormulationError(f"contacts {sorted(self._ramps)} are ramping their force: "
                                    "pass the time, build(state, t)")

@@ -411,6 +411,7 @@ class Swing(Phase):
             s.linear.set_reference(c, dc, ddc)
             s.height.set_reference(c, dc, ddc)
         elapsed = t - self.t0 - g.lift_ramp
+        s.stack.advance(t)  # the lift-off ramp's end removes the contact now: the swing task is added in the same step
         if plan.swing not in s.stack.contacts and s.swing_task is None:
             if g.swing == "ik":
                 s.track_swing_joints(plan.swing)
