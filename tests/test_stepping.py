@@ -84,6 +84,29 @@ def test_the_swing_leg_follows_the_push_and_the_foothold_its_reach(huron):
         PlannerGains(planner="oracle")
 
 
+@pytest.mark.parametrize("planner_name", ["momentum", "predicted_capture"])
+def test_a_turned_robot_plans_the_turned_step(huron, planner_name):
+    """The plan turns with the robot: the whole robot yawed 40° about the vertical through the
+    origin, moving the same way in its own axes, gets the same step turned 40°, its reach clipped
+    along the stance sole's heading and across it (clipped in world x and y, a fast push forward
+    put the left foot 2 cm to the right of the right one)."""
+    planner = StepPlanner(huron, PlannerGains(planner=planner_name), 0.3)
+    loads = {"left": 150.0, "right": 210.0}
+    for velocity in ([5.0, 0.0, 0.0], [0.6, 0.05, 0.0], [0.3, 5.0, 0.0]):  # past the reach, within it, wide
+        straight = planner.plan(_moving(huron, velocity), loads)
+        yaw = np.deg2rad(40.0)
+        turn = pin.utils.rotate("z", yaw)
+        q, v = _qv(huron, velocity)
+        q[:3] = turn @ q[:3]
+        q[3:7] = pin.Quaternion(turn).coeffs()
+        turned = planner.plan(ModelState(huron).update(q, v), loads)  # v is in the base's axes: turned too
+        assert (turned.swing, turned.stance) == (straight.swing, straight.stance)
+        np.testing.assert_allclose(turned.foothold, turn @ straight.foothold, atol=1e-9)
+        np.testing.assert_allclose(turned.midpoint, (turn @ np.r_[straight.midpoint, 0.0])[:2], atol=1e-9)
+        across = (turn.T @ (turned.foothold - turned.stance_position))[1]
+        assert across * (1.0 if turned.swing == "left" else -1.0) >= planner.gains.min_width - 1e-9
+
+
 def _pendulum(com, velocity, cop, height, duration, dt=1e-5):
     """The capture point after ``duration`` of the linear inverted pendulum on the fixed CoP, by
     integration (x y)."""

@@ -20,11 +20,13 @@ The swing foot is the one on the side the CoM moves to (a push to the left
 steps the left foot); for a push mostly forward or backward, the less loaded
 foot. The foothold is clipped to the leg's reach (``max_step`` forward and
 backward of the stance foot, a lateral distance between ``min_width`` and
-``max_width``) so that the legs never cross.
+``max_width``), both along the stance sole's heading and across it, so that
+the legs never cross, a turned robot's either.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -212,7 +214,8 @@ class StepPlanner:
             swing = min(loads, key=loads.get)
         stance = next(side for side in self.robot.feet if side != swing)
         position = {side: state.frame_placement(fid).translation.copy() for side, fid in self.sole_frames.items()}
-        width = max(self.gains.min_width, (1.0 if swing == "left" else -1.0) * (position[swing][1] - position[stance][1]))
+        _, lateral = self._heading_axes(state, stance, position[swing][:2] - position[stance][:2])
+        width = max(self.gains.min_width, (1.0 if swing == "left" else -1.0) * lateral)
         foothold, midpoint = self.foothold(state, swing, stance, width, self.horizon)
         return StepPlan(swing, stance, position[swing], foothold, position[stance], midpoint, width)
 
@@ -224,15 +227,18 @@ class StepPlanner:
         stance_position = state.frame_placement(self.sole_frames[stance]).translation
         stance_centre = self.sole_centre(state, stance)
         if g.planner == "capture_point":
-            centre = np.array(capture, float)
+            centre = capture
         elif g.planner == "momentum":
-            centre = np.array(where, float)
+            centre = where
         else:
             centre = self.predicted_capture(state, stance, capture, remaining)
-        centre[0] = min(max(centre[0], stance_centre[0] - g.max_step), stance_centre[0] + g.max_step)
+        # the reach along the stance sole's heading and across it (world x and y while it faces x)
+        forward, lateral = self._heading_axes(state, stance, centre[:2] - stance_centre[:2])
+        forward = min(max(forward, -g.max_step), g.max_step)
         side = 1.0 if swing == "left" else -1.0
-        lateral = min(max(side * (centre[1] - stance_centre[1]), width), max(width, g.max_width))
-        centre[1] = stance_centre[1] + side * lateral
+        lateral = side * min(max(side * lateral, width), max(width, g.max_width))
+        c, s = self._heading(state, stance)
+        centre = stance_centre[:2] + np.array([c * forward - s * lateral, s * forward + c * lateral])
         foothold = np.array([centre[0], centre[1], 0.0]) - self._centre(state, swing)
         foothold[2] = stance_position[2]
         return foothold, 0.5 * (centre + stance_centre[:2])
@@ -248,6 +254,17 @@ class StepPlanner:
         direction = predicted - cop
         norm = np.linalg.norm(direction)
         return predicted + (self.gains.capture_margin * direction / norm if norm > 1e-9 else 0.0)
+
+    def _heading(self, state: ModelState, side: str) -> tuple[float, float]:
+        """cos and sin of a sole's heading (its x axis's direction on the ground)."""
+        rotation = state.frame_placement(self.sole_frames[side]).rotation
+        yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+        return math.cos(yaw), math.sin(yaw)
+
+    def _heading_axes(self, state: ModelState, side: str, offset: np.ndarray) -> tuple[float, float]:
+        """A ground offset (world x y) along a sole's heading and to its left."""
+        c, s = self._heading(state, side)
+        return c * offset[0] + s * offset[1], -s * offset[0] + c * offset[1]
 
     def _centre(self, state: ModelState, side: str) -> np.ndarray:
         """The sole centre's offset from the sole frame origin, world axes."""
