@@ -8,7 +8,7 @@ from conftest import random_state
 from tasks import (AsConstraint, ComTask, ForceRegularizationTask, FramePositionTask, PlanarContact, PointContact, PostureTask,
                    TorqueLimits, TorqueRegularizationTask)
 from wbc import PD, HierarchicalQP, InfeasibleError, ModelState, NullspaceSolver, Stack, WeightedQP
-from wbc.errors import FormulationError, ParameterError
+from wbc.errors import FormulationError, ParameterError, SolverError
 from wbc.solvers.qp import DaqpBackend, ProxQPWorkspace, QpsolversBackend, QuadprogBackend, sense_vector
 from wbc.testing import check_priorities, check_solution
 
@@ -436,3 +436,25 @@ def test_the_weighted_qp_ignores_priorities_the_cascade_keeps(huron_bent):
     assert flat_residual > 0.1  # a trade-off: the CoM task is not met
     strict, strict_residual = solve(HierarchicalQP(), (1, 2), (1.0, 1e3))
     assert strict_residual < 1e-4 * 50.0 * 0.03 < flat_residual  # met but for the regularisation ε
+
+
+def test_the_cascade_on_proxqp_solves_standing_still_as_daqp_does(huron_bent):
+    """The cascade's levels on ProxQP meet the equations of motion and the wrench cone, and agree
+    with DAQP's (at ProxQP's former 1e-9 accuracy, with its relative accuracy off, the first level
+    ran past 1000 iterations on this stack at rest)."""
+    stack, state, _ = standing_stack(huron_bent)
+    reference = HierarchicalQP().solve(stack.build(state))
+    solution = HierarchicalQP(backend="proxqp").solve(stack.build(state))
+    assert all(s == "PROXQP_SOLVED" for s in solution.status)
+    check_solution(solution, tol=1e-5)
+    assert np.allclose(solution.tau, reference.tau, atol=1e-2)
+
+
+def test_a_back_end_that_does_not_converge_is_no_infeasibility(huron_bent):
+    """A back end that stops at its iteration limit says nothing of feasibility: a SolverError
+    naming its status, not an InfeasibleError naming rows that are not at fault."""
+    stack, state, _ = standing_stack(huron_bent)
+    solver = HierarchicalQP(backend="proxqp")
+    solver._backends.append(ProxQPWorkspace(1e-12, max_iter=1))  # the first level's workspace
+    with pytest.raises(SolverError, match="did not converge at priority .*MAX_ITER"):
+        solver.solve(stack.build(state))

@@ -134,6 +134,7 @@ class _WeightedStep:
         return result, (x if result.solved and math.isfinite(x @ x) else None)
 
 
+NOT_CONVERGED = ("MAX_ITER", "ITERATION_LIMIT", "CYCLING")  # back-end statuses that say nothing of feasibility
 RELAX_WEIGHT = 1e4  # a relaxed hard inequality's violation, relative to the largest task weight
 
 
@@ -168,12 +169,14 @@ class HierarchicalQP(Solver):
     Args:
         backend: ``"daqp"``, ``"quadprog"``, ``"proxqp"`` or a qpsolvers solver name.
         regularization: ε, relative to each level objective's scale.
-        eps_abs: back-end accuracy (ProxQP).
+        eps_abs: back-end accuracy (ProxQP; as :class:`WeightedQP`'s: at 1e-9, with its relative
+            accuracy off, ProxQP took some 1300 iterations on a cascade level of HURON standing still,
+            past its 1000, and 4 at 1e-6).
         on_failure, tolerance, verify: see :class:`~wbc.solvers.base.Solver`.
         shortcut, met_tolerance: see above.
     """
 
-    def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-9,
+    def __init__(self, backend: str = "daqp", regularization: float = 1e-8, eps_abs: float = 1e-6,
                  on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False,
                  shortcut: bool = True, met_tolerance: float = 1e-3) -> None:
         super().__init__(on_failure, tolerance, verify)
@@ -332,7 +335,12 @@ class HierarchicalQP(Solver):
 
     def _raise_failure(self, problem: Problem, status: list[str], priority: int) -> None:
         """Name the hard rows that cannot be met: those violated at the least-squares
-        solution of the hard equalities (or, that one being feasible, a back-end failure)."""
+        solution of the hard equalities (or, that one being feasible, a back-end failure). A back end
+        that says it did not converge (an iteration limit, cycling; :data:`NOT_CONVERGED`) is a
+        :class:`SolverError`: the problem may well be feasible, and the least-squares point, which
+        meets no inequality in particular, would name rows that are not at fault."""
+        if any(marker in s.upper() for s in status for marker in NOT_CONVERGED):
+            raise SolverError(f"back end did not converge at priority {priority} [{','.join(status)}]")
         eq = problem.equalities
         x = np.linalg.lstsq(eq.A, eq.lower, rcond=None)[0] if eq.rows else np.zeros(problem.n)
         violated = problem.violations(x, self.tolerance * (1.0 + float(np.max(np.abs(x), initial=0.0))))
