@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import robots
-from wbc import balance
+from wbc import ModelState, balance
 from wbc.errors import ParameterError, StateError, WbcError
 from wbc.sensor_monitor import SensorMonitor
 from wbc.sim import Faults, PlanarSim, Push, PybulletSim
@@ -213,7 +213,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
     sim.reset(q0)
     if robot.floating_base:  # one unpowered millisecond: contact forces and sensor readings exist
         sim.step(np.zeros(robot.na))
-        sim.time = 0.0
+        sim.steps, sim.time = 0, 0.0
     controller = build_controller(scenario, robot, scenario.control_period)
     if viewer is not None and robot.feet:
         viewer.set_support_polygon(support_polygon(robot, q0))
@@ -229,11 +229,14 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
     hold = scenario.control_steps(dt)
     log = RunLog(names, -(-steps // hold), log_dir)  # one row per control step, allocated once
     tau = np.zeros(robot.na)  # replaced at step 0, the first control step
-    check_every = max(1, int(round(FALL_CHECK_PERIOD / (hold * dt))))
+    # the planar model's fall, its CoP leaving the sole, is an instant's: it is checked every step
+    check_every = max(1, int(round(FALL_CHECK_PERIOD / (hold * dt)))) if robot.floating_base else 1
     airborne = 0.0
     # the faults' delays: the controller reads what the sensors said, and its torques act, that many steps late
     true_com = scenario.faults.changes_model
     readings = collections.deque(maxlen=scenario.faults.sensor_delay + 1)
+    # with a sensor delay the controller's state is late: the log's CoM and soles come from the present one
+    present = ModelState(robot) if scenario.faults.sensor_delay else None
     commands = collections.deque(maxlen=scenario.faults.control_delay + 1)
     monitor = SensorMonitor()
     for k in range(steps):
@@ -265,21 +268,22 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
         t2 = time.perf_counter()
         commands.append(command)
         tau = commands[0]
+        cop_contacts, on_ground = sim.reference_cop(), sim.feet_on_ground()  # read with the sensors, before the step
         sim.step(tau, scenario.pushes)
         t3 = time.perf_counter()
-        state = controller.state
+        state = controller.state if present is None else present.update(q, v)
         log["t"].append(t)
         # the true CoM under model error (the controller's model computes another one)
         log["com"].append(sim.com() if true_com else state.com.copy())
         log["com_velocity"].append(state.com_velocity.copy())
         log["com_reference"].append(state.com.copy() if info.com_reference is None else info.com_reference.copy())
         log["cop"].append(cop)
-        log["cop_contacts"].append(sim.reference_cop())
+        log["cop_contacts"].append(cop_contacts)
         log["tau"].append(tau)
         log["q"].append(q[robot.nq - robot.na :].copy())
         log["foot_fz"].append([foot.normal_force for foot in measurement.feet.values()])
         log["foot_contact"].append([foot.contact for foot in measurement.feet.values()])
-        log["foot_on_ground"].append(sim.feet_on_ground())
+        log["foot_on_ground"].append(on_ground)
         log["soles"].append([state.frame_placement(fid).translation.copy() for fid in soles])
         log["sole_corners"].append([[state.frame_placement(fid).translation.copy() for fid in foot] for foot in corners])
         for name in controller.log_names:

@@ -93,6 +93,18 @@ def test_a_dropped_out_sensor_freezes_or_reads_zero_for_its_window():
     assert not np.allclose(after[-1]["left"].force, inside[0]["left"].force) and np.any(after[-1]["right"].force)
 
 
+def test_a_sensor_that_reads_zero_is_no_contact():
+    """A zeroed sensor's reading, the foot's weight removed, would read as some 18 N of contact on
+    HURON: it is none, from the first step (before a good reading exists to bridge it)."""
+    robot = robots.load("huron")
+    with PybulletSim(robot, faults=Faults(dropout=(Dropout("left", 0.0, 0.05, "zero"),))) as sim:
+        sim.reset(robot.nominal_configuration())
+        sim.step(np.zeros(robot.na))
+        feet = sim.measurement().feet
+    assert not feet["left"].contact and feet["left"].normal_force > 10.0  # the weight it would have read
+    assert feet["right"].contact
+
+
 class _Recorder(Controller):
     """Zero torques, and a record of the base heights it was given."""
 

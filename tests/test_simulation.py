@@ -343,3 +343,43 @@ def test_pushes_on_named_bodies(huron_sim):
     sim.reset(robot.nominal_configuration())
     on_pelvis = sim.push_point(Push((10.0, 0.0, 0.0), 0.0, 0.1, body="pelvis", point=(0.0, 0.0, 0.05)))
     assert np.allclose(on_pelvis, robot.nominal_configuration()[:3] + [0.0, 0.0, 0.05])
+
+
+@pytest.mark.parametrize("start, duration", [(1.0, 0.1), (0.2, 0.1), (2.0, 0.1), (0.3, 0.05)])
+def test_a_push_acts_for_its_duration_in_steps(start, duration, huron_sim):
+    """A push of T seconds from a step acts on T/dt steps, from that step: compared on a running sum
+    of dt the thesis's 0.1 s push from 1 s acted on 101 steps, and one from 2 s began a step late.
+    The log's push flag marks the same steps."""
+    robot, sim = huron_sim
+    push = Push((30.0, 0.0, 0.0), start, duration)
+    sim.reset(robot.nominal_configuration())
+    applied, step = [], [0]
+    apply = sim.p.applyExternalForce
+    try:
+        sim.p.applyExternalForce = lambda *args, **kwargs: (applied.append(step[0]), apply(*args, **kwargs))
+        for step[0] in range(int(round((start + duration) / sim.dt)) + 5):
+            sim.step(np.zeros(robot.na), (push,))
+    finally:
+        sim.p.applyExternalForce = apply
+    first = int(round(start / sim.dt))
+    assert applied == list(range(first, first + int(round(duration / sim.dt))))
+    if start <= 0.3:
+        log = run(Scenario("flag", duration=start + duration + 0.01, pushes=(push,))).log
+        assert np.flatnonzero(log["push"]).tolist() == applied
+
+
+def test_the_logged_contact_cop_is_the_sensors_step_and_the_com_the_present_one(huron_sim):
+    """The CoP of pybullet's contact points is logged from the step the sensors were read in (it
+    was a physics step late, and the CoP estimate's error read 6 mm where it is a fraction of one);
+    pybullet's own CoM is that of the links where they are now."""
+    metrics = run(Scenario("cop", duration=1.5, pushes=(Push((80.0, 0.0, 0.0), 0.2, 0.1),))).metrics
+    assert metrics["cop_estimate_error_m"] < 1e-3
+    robot, sim = huron_sim
+    sim.reset(robot.nominal_configuration())
+    tau = np.zeros(robot.na)
+    tau[robot.joint_index("l_hip_pitch")] = 20.0  # the links move against the base
+    for _ in range(30):
+        sim.step(tau)
+        q, v = sim.state()
+        data = robot.model.createData()
+        np.testing.assert_allclose(sim.com(), pin.centerOfMass(robot.model, data, q), atol=1e-6)

@@ -28,6 +28,15 @@ import numpy as np
 from ..errors import ParameterError
 
 DROPOUT_MODES = ("freeze", "zero")
+TIME_TOLERANCE = 1e-9  # [s], far below any time step and far above the rounding of n·dt
+
+
+def in_window(t: float, start: float, duration: float) -> bool:
+    """Whether the simulator's time t (n·dt) is in [start, start + duration), the window's ends
+    taken to within :data:`TIME_TOLERANCE`: a window of T seconds from a step lasts T/dt steps
+    whatever the rounding of start + T (1.0 + 0.1 and 0.2 + 0.1 round on either side of 1100 and
+    300 steps of 1 ms; compared exactly, the thesis's 0.1 s push from 1 s acted for 101 steps)."""
+    return start - TIME_TOLERANCE <= t < start + duration - TIME_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -46,7 +55,7 @@ class Dropout:
             raise ParameterError(f"dropout mode must be one of {DROPOUT_MODES}, got {self.mode!r}")
 
     def active(self, t: float) -> bool:
-        return self.start <= t < self.start + self.duration
+        return in_window(t, self.start, self.duration)
 
 
 @dataclass(frozen=True)

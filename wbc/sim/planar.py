@@ -46,7 +46,7 @@ class PlanarSim:
             sole = (rectangle.back, rectangle.front)
         self.sole = sole
         self.hip_joint = self.model.frames[robot.frame_id(HIP_LINK)].parentJoint
-        self.time = 0.0
+        self.steps, self.time = 0, 0.0
         self.q = pin.neutral(self.model)
         self.v = np.zeros(self.model.nv)
         self._last_tau = np.zeros(self.model.nv)
@@ -60,7 +60,7 @@ class PlanarSim:
         first step (gravity compensation by default)."""
         self.q = np.asarray(q, float).copy()
         self.v = np.zeros(self.model.nv) if v is None else np.asarray(v, float).copy()
-        self.time = 0.0
+        self.steps, self.time = 0, 0.0
         gravity = pin.computeGeneralizedGravity(self.model, self.data, self.q)
         self._last_tau = (gravity if tau is None else np.asarray(tau, float)).copy()
         self._last_fext = self._no_force()
@@ -109,7 +109,8 @@ class PlanarSim:
         self.q = pin.integrate(self.model, self.q, self.v * self.dt)
         self._joint_stops()
         self._last_tau, self._last_fext = tau, fext
-        self.time += self.dt
+        self.steps += 1
+        self.time = self.steps * self.dt
 
     def _joint_stops(self) -> None:
         """Inelastic joint stops at the position limits, as pybullet enforces them in 3D

@@ -28,7 +28,7 @@ from ..controller import FootReading, Measurement
 from ..cop import ground_wrench
 from ..errors import ParameterError, StateError
 from .bridge import from_pinocchio, quaternion_matrix
-from .faults import Faults
+from .faults import Faults, in_window
 
 
 GRAVITY = (0.0, 0.0, -9.81)
@@ -72,7 +72,8 @@ class Push:
             raise ParameterError(f"push body must be a link name, got {self.body!r}")
 
     def active(self, t: float) -> bool:
-        return self.start <= t < self.start + self.duration
+        """Whether the push acts at the simulator's time t (:func:`~wbc.sim.faults.in_window`)."""
+        return in_window(t, self.start, self.duration)
 
     def local_point(self, hip_height: float) -> np.ndarray:
         """Application point in the pushed body's frame: ``point``, or by default the base's
@@ -131,7 +132,7 @@ class PybulletSim:
         self.p = pybullet
         self.robot = robot
         self.dt = dt
-        self.time = 0.0
+        self.steps, self.time = 0, 0.0  # the time is steps · dt, not a running sum of dt
         self._points: list | None = None  # this step's contact points, read on demand
         self.ft_noise = ft_noise
         self.faults = faults = faults or Faults()
@@ -222,7 +223,7 @@ class PybulletSim:
         p.resetBaseVelocity(self.body, s["linear_velocity"], s["angular_velocity"], physicsClientId=c)
         for jid, qj, vj in zip(self.joint_ids, s["joint_positions"], s["joint_velocities"]):
             p.resetJointState(self.body, jid, qj, vj, physicsClientId=c)
-        self.time = 0.0
+        self.steps, self.time = 0, 0.0
         self.min_height = 0.6 * float(q[2])
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -275,7 +276,8 @@ class PybulletSim:
                                      self.push_point(push), p.WORLD_FRAME, physicsClientId=c)
         p.stepSimulation(physicsClientId=c)
         self._points = None
-        self.time += self.dt
+        self.steps += 1
+        self.time = self.steps * self.dt
 
     def check_pushes(self, pushes) -> None:
         """Raise :class:`ParameterError` for a push on a body the robot does not have."""
@@ -346,7 +348,8 @@ class PybulletSim:
             links = range(p.getNumJoints(self.body, physicsClientId=c))
             self._link_masses = np.array([p.getDynamicsInfo(self.body, i, physicsClientId=c)[0] for i in [-1, *links]])
         base = p.getBasePositionAndOrientation(self.body, physicsClientId=c)[0]
-        states = p.getLinkStates(self.body, list(range(len(self._link_masses) - 1)), physicsClientId=c)
+        states = p.getLinkStates(self.body, list(range(len(self._link_masses) - 1)), computeForwardKinematics=True,
+                                 physicsClientId=c)  # without it, the links' last cached poses beside the base's present one
         positions = np.array([base, *[state[0] for state in states]])
         return self._link_masses @ positions / self._link_masses.sum()
 
@@ -381,8 +384,11 @@ class PybulletSim:
         for side, reading in sensors.items():
             mass, com = inertia[side]
             force, torque = ground_wrench(reading.position, reading.force, reading.torque, mass, com, GRAVITY)
-            feet[side] = FootReading(reading.position, force, torque, bool(force[2] > contact_threshold),
-                                     raw=np.concatenate((reading.force, reading.torque)))
+            raw = np.concatenate((reading.force, reading.torque))
+            # a sensor that reads exactly zero has failed (a dropout): it is no contact, though the
+            # foot's weight, removed, would read as one (some 18 N on HURON)
+            feet[side] = FootReading(reading.position, force, torque, bool(force[2] > contact_threshold and raw.any()),
+                                     raw=raw)
         measurement = Measurement.from_feet(feet, self._last_cop)
         self._last_cop = measurement.cop
         return measurement
