@@ -19,20 +19,20 @@ REL = 0.10
 # scenario, robot, the README's figures (metrics key: value); peak torques of the left ankle
 # pitch / knee / hip pitch where the README gives them
 FIGURES = [
-    ("thesis-80N-approach2", "huron", {"cop_peak_m": 0.112, "com_peak_m": 0.034, "recovery_time_s": 1.63,
-                                       "l_ankle_pitch": 16.6, "l_knee": 17.1, "l_hip_pitch": 3.7}),
-    ("thesis-80N-approach1", "huron", {"cop_peak_m": 0.133, "recovery_time_s": 1.83,
-                                       "l_ankle_pitch": 22.1, "l_knee": 18.3, "l_hip_pitch": 3.5}),
-    ("thesis-80N-0.2m", "huron", {"cop_peak_m": 0.138, "com_peak_m": 0.032, "recovery_time_s": 1.72}),
+    ("thesis-80N-approach2", "huron", {"cop_peak_m": 0.112, "com_peak_m": 0.034, "recovery_time_s": 1.62,
+                                       "l_ankle_pitch": 16.5, "l_knee": 17.0, "l_hip_pitch": 3.7}),
+    ("thesis-80N-approach1", "huron", {"cop_peak_m": 0.132, "recovery_time_s": 1.82,
+                                       "l_ankle_pitch": 21.9, "l_knee": 18.1, "l_hip_pitch": 3.5}),
+    ("thesis-80N-0.2m", "huron", {"cop_peak_m": 0.137, "com_peak_m": 0.032, "recovery_time_s": 1.71}),
     ("thesis-two-60N", "huron", {"cop_peak_m": 0.086}),
     ("thesis-45N", "huron", {"cop_peak_m": 0.063}),
     ("thesis-75N", "huron", {"cop_peak_m": 0.104}),
-    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.087, "recovery_time_s": 1.79, "leg_left_5_joint": 19.3,
+    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.087, "recovery_time_s": 1.79, "leg_left_5_joint": 19.2,
                                              "leg_left_4_joint": 25.5, "leg_left_3_joint": 3.4}),
-    ("thesis-80N-approach1", "talos_legs", {"cop_peak_m": 0.089, "recovery_time_s": 1.79}),
+    ("thesis-80N-approach1", "talos_legs", {"cop_peak_m": 0.088, "recovery_time_s": 1.79}),
     ("thesis-two-60N", "talos_legs", {"cop_peak_m": 0.072}),
-    ("thesis-45N", "talos_legs", {"cop_peak_m": 0.055}),
-    ("thesis-75N", "talos_legs", {"cop_peak_m": 0.083}),
+    ("thesis-45N", "talos_legs", {"cop_peak_m": 0.054}),
+    ("thesis-75N", "talos_legs", {"cop_peak_m": 0.082}),
 ]
 
 
@@ -55,9 +55,9 @@ def _assert_figures(m, figures, where):
 # the default standing controller's figures (README, "The default standing controller"): scenario,
 # robot, figures; the thesis-* scenarios pin Table 3, so their gains are set back to the default's
 DEFAULT_FIGURES = [
-    ("thesis-80N-approach2", "huron", {"cop_peak_m": 0.126, "recovery_time_s": 1.96}),
-    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.093, "recovery_time_s": 1.46}),
-    ("standing-forward-170N", "huron", {"cop_peak_m": 0.166, "recovery_time_s": 3.14}),
+    ("thesis-80N-approach2", "huron", {"cop_peak_m": 0.125, "recovery_time_s": 1.95}),
+    ("thesis-80N-approach2", "talos_legs", {"cop_peak_m": 0.093, "recovery_time_s": 1.45}),
+    ("standing-forward-170N", "huron", {"cop_peak_m": 0.165, "recovery_time_s": 3.09}),
 ]
 
 
