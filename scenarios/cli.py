@@ -9,8 +9,6 @@ import os
 import sys
 import tempfile
 
-import numpy as np
-
 from wbc.errors import ParameterError, WbcError
 
 import robots
@@ -140,6 +138,7 @@ def _list(args) -> int:
 
 
 def _maxpush(args) -> int:
+    from .bounds import BOUND_NAMES, scenario_bounds
     from .maxpush import push_outcome, robust_maximum
     from .outputs import run_folder
     from .thesis import get
@@ -160,13 +159,20 @@ def _maxpush(args) -> int:
     if result.islands:
         print(f"  survival is not monotonic: above the first fall, {', '.join(f'{f:g}' for f in result.islands)} N "
               "survived too")
+    bounds = scenario_bounds(scenario)
+    if bounds and result.maximum is not None:
+        impulse = result.maximum * scenario.pushes[0].duration
+        for key, name in BOUND_NAMES.items():
+            if key in bounds:
+                print(f"  {impulse:.1f} N s: {impulse / bounds[key]:.2f} of {name} {bounds[key]:.1f} N s "
+                      f"({bounds[key] / scenario.pushes[0].duration:.0f} N)")
     path = os.path.join(run_folder(args.out, scenario.name, scenario.robot), "maxpush.json")
     with open(path, "w") as f:
         json.dump({"scenario": scenario.name, "robot": scenario.robot, "controller": scenario.controller,
                    "approach": scenario.approach, "solver": scenario.solver,
                    "robust_maximum_n": result.maximum, "first_fall_n": result.first_fall,
                    "flat_maximum_n": result.flat_maximum,
-                   "islands_n": result.islands,
+                   "islands_n": result.islands, **bounds,
                    "trials": [{"force_n": t.force_n, "outcome": t.outcome} for t in result.trials]}, f, indent=2)
     print(f"  {path}")
     return 0

@@ -1,13 +1,10 @@
 """The sweep's pictures (issue 11, item 4): a polar plot of the robust maximum impulse per push
 direction, one curve per controller, beside the linear inverted pendulum's ankle-strategy bound
-in that direction; a survival map (direction × force) per controller. And the bounds the maxima
-are divided by: the issue's (:func:`ankle_bound_ns`) and the same pendulum given the push as the
-sweep applies it, its height and duration (:func:`push_bound_ns`)."""
+in that direction; a survival map (direction × force) per controller; the maxima table with the
+bounds of :mod:`.bounds` beside (:func:`with_bounds`)."""
 
 from __future__ import annotations
 
-import functools
-import math
 import os
 
 import matplotlib
@@ -16,52 +13,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-import robots  # noqa: E402
-from wbc import ModelState  # noqa: E402
-from wbc.balance import GRAVITY, distance_to_edge, support_polygon  # noqa: E402
-from wbc.sim.pybullet_sim import hip_height  # noqa: E402
+from .bounds import ankle_bound_ns, push_bound_ns  # noqa: E402
 
 OUTCOME_COLOURS = {"feet flat": 0, "feet rocked": 1, "stepped": 2, "fell": 3}
-
-
-@functools.lru_cache(maxsize=None)
-def _stance(robot_name: str) -> tuple[float, np.ndarray, np.ndarray, float]:
-    """Mass, CoM, support polygon and the height of the hip-pitch axis above the ground, of a
-    robot's nominal stance (once per robot)."""
-    robot = robots.load(robot_name)
-    q = robot.nominal_configuration()
-    state = ModelState(robot).update(q, np.zeros(robot.nv))
-    return robot.mass, state.com.copy(), support_polygon(robot.sole_corners(q)[:, :2]), float(q[2] + hip_height(robot))
-
-
-def ankle_bound_ns(robot_name: str, direction_deg: float) -> float:
-    """m ω d [N s]: the largest impulse the linear inverted pendulum absorbs with its CoP at the
-    support's edge, d the distance from the CoM's ground point to that edge along the push, in the
-    robot's nominal stance (the push taken as an impulse on the CoM, its moment left out)."""
-    mass, com, polygon, _ = _stance(robot_name)
-    angle = math.radians(direction_deg)
-    d = distance_to_edge(com[:2], np.array([math.cos(angle), math.sin(angle)]), polygon)
-    return float(mass * math.sqrt(GRAVITY / com[2]) * d)
-
-
-def push_bound_ns(robot_name: str, direction_deg: float, height: float, duration: float) -> float:
-    """The largest impulse F T [N s] of a constant push of ``duration`` T, ``height`` above the
-    hip-pitch axis (as the sweep applies it, z_p above the ground), that a body holding no angular
-    momentum about its CoM (H_G = 0) and its CoM height z_c absorbs with its CoP at the support's
-    edge from the push's start:
-
-        F T = m ω d · (z_c / z_p) · ωT e^{ωT} / (e^{ωT} − 1).
-
-    About the edge point P the momentum L_P = m z_c ċ + H_G changes by the push's moment F z_p and
-    gravity's, −m g d(t) (the ground force passes through P); with H_G = 0 that is the linear
-    inverted pendulum ẍ = ω² (x − x_P) + F z_p / (m z_c), whose capture point must not pass P when
-    the push ends. The factor z_c/z_p is the push's moment (HURON: 0.60), the last the push's
-    duration, the CoP working while it acts (1.21 for 0.1 s). A controller beats this only by
-    holding angular momentum about its CoM for a while (the body pitching forward) or by moving its
-    CoM up. :func:`ankle_bound_ns` is the first factor alone, the issue's bound."""
-    _, com, _, hip = _stance(robot_name)
-    wt = math.sqrt(GRAVITY / com[2]) * duration
-    return float(ankle_bound_ns(robot_name, direction_deg) * com[2] / (hip + height) * wt / -math.expm1(-wt))
 
 
 def with_bounds(maxima):

@@ -150,7 +150,12 @@ def test_maxpush_writes_the_robust_maximum_and_its_trials(tmp_path, capsys):
     assert fall - report["robust_maximum_n"] <= 2.0 + 1e-9
     assert report["first_fall_n"] == next(t["force_n"] for t in report["trials"] if t["outcome"] == "fell")
     assert report["robust_maximum_n"] == max(t["force_n"] for t in report["trials"] if t["force_n"] < report["first_fall_n"])
-    assert f"robust maximum {report['robust_maximum_n']:g} N" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"robust maximum {report['robust_maximum_n']:g} N" in out
+    from scenarios.bounds import ankle_bound_ns
+    assert report["ankle_bound_ns"] == pytest.approx(ankle_bound_ns("huron", 0.0)) and "step_bound_ns" not in report
+    impulse = report["robust_maximum_n"] * 0.1
+    assert f"{impulse:.1f} N s: {impulse / report['ankle_bound_ns']:.2f} of the LIPM ankle bound" in out
 
 
 def test_maxpush_takes_the_standing_presets(tmp_path, capsys):

@@ -4,7 +4,7 @@ continuity, velocities and accelerations against finite differences), and Eq. 61
 import numpy as np
 import pytest
 
-from wbc.balance import (capturable_impulse, capture_point, damped_momentum_cop, nearest_in_polygon, polygon_centroid,
+from wbc.balance import (applied_push_factor, capturable_impulse, capture_point, damped_momentum_cop, nearest_in_polygon, polygon_centroid,
                          polygon_margin, support_polygon)
 from wbc.errors import ParameterError, StateError
 from wbc.trajectories import BezierCom, GaussianSwing, quintic
@@ -160,3 +160,64 @@ def test_capturable_impulse_lands_the_capture_point_on_the_new_edge():
     assert capturable_impulse(m, z, c0, p, edge, 0.5) < impulse  # later is less
     with pytest.raises(ParameterError):
         capturable_impulse(m, -1.0, c0, p, edge, T)
+
+
+def test_the_push_as_applied_lands_the_capture_point_on_the_new_edge_at_the_bound():
+    """capturable_impulse times applied_push_factor against the moment balance about the CoP,
+    integrated: a point mass at constant height z_c from rest, its CoP on the stance edge, a constant
+    push F at z_p for T_p, d/dt (m z_c ċ) = F z_p + m g (c − p). At touchdown the capture point is on
+    the new edge at the bound: behind it by 1 % under, past it by 1 % over."""
+    m, zc, zp, c0, p, edge, T, Tp = 37.0, 0.6, 1.0, 0.04, 0.157, 0.507, 0.33, 0.1
+    omega = np.sqrt(9.81 / zc)
+    bound = capturable_impulse(m, zc, c0, p, edge, T) * applied_push_factor(zc, zp, Tp)
+
+    def capture_at_touchdown(impulse: float) -> float:
+        c, v, dt = c0, 0.0, 1e-5
+        for k in range(int(round(T / dt))):
+            push = impulse / Tp * zp if k * dt < Tp else 0.0
+            v += (push + m * 9.81 * (c - p)) / (m * zc) * dt
+            c += v * dt
+        return c + v / omega
+
+    assert capture_at_touchdown(bound) == pytest.approx(edge, abs=1e-3)
+    assert capture_at_touchdown(0.99 * bound) < edge < capture_at_touchdown(1.01 * bound)
+    assert applied_push_factor(zc, zc, 1e-6) == pytest.approx(1.0, abs=1e-5)  # an impulse on the CoM
+    with pytest.raises(ParameterError):
+        applied_push_factor(zc, zp, 0.0)
+
+
+def test_the_one_step_bounds_of_the_stepping_controller():
+    """step_bound_ns is capturable_impulse at the planner's reach and timing from the nominal stance
+    (HURON's toe 0.172 m ahead of its sole frame, heel 0.05 m behind, the soles 0.155 m apart)."""
+    import robots
+    from wbc import ModelState
+    from scenarios.bounds import _stance, step_bound_ns, step_push_bound_ns
+    from scenarios.controllers.stepping import SteppingGains
+    from scenarios.controllers.step_planner import PlannerGains
+
+    mass, com, _, hip = _stance("huron_bent")
+    robot = robots.load("huron_bent")
+    sole = robot.foot("left").sole
+    state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
+    x = state.frame_placement(robot.frame_id(robot.foot("left").sole_frame)).translation[0]
+    g = SteppingGains()
+    T, margin, reach = g.lift_ramp + g.step_duration, g.sole_margin, g.planner.max_step
+    forward = capturable_impulse(mass, com[2], com[0], x + sole.front - margin, x + sole.front + reach - margin, T)
+    assert step_bound_ns("huron_bent", 0.0) == pytest.approx(forward)
+    backward = capturable_impulse(mass, com[2], -com[0], sole.back - x - margin, sole.back - x + reach - margin, T)
+    assert step_bound_ns("huron_bent", 180.0) == pytest.approx(backward)
+    assert step_bound_ns("huron_bent", 90.0) == pytest.approx(step_bound_ns("huron_bent", -90.0))  # symmetric robot
+    longer = SteppingGains(planner=PlannerGains(max_step=0.5))
+    assert step_bound_ns("huron_bent", 0.0, longer) > forward
+    factor = step_push_bound_ns("huron_bent", 0.0, 0.1, 0.1) / forward
+    assert factor == pytest.approx(applied_push_factor(com[2], hip + 0.1, 0.1)) and 0.6 < factor < 0.8
+    from dataclasses import replace
+    from scenarios.bounds import scenario_bounds
+    from scenarios.thesis import get
+    bounds = scenario_bounds(get("step-backward-100N"))
+    assert bounds["step_bound_ns"] == pytest.approx(backward) and bounds["step_push_bound_ns"] < backward
+    assert "step_bound_ns" not in scenario_bounds(replace(get("step-backward-100N"), controller="momentum"))
+    with pytest.raises(ParameterError, match="axes"):
+        step_bound_ns("huron_bent", 45.0)
+    with pytest.raises(ParameterError, match="outlasts"):
+        step_push_bound_ns("huron_bent", 0.0, 0.1, 0.5)

@@ -95,7 +95,8 @@ def test_the_cli_sweeps_resumes_and_names_a_bad_controller(tmp_path, capsys):
 
 def test_the_ankle_bound_and_the_pictures(tmp_path):
     from scenarios.sweep import maxima
-    from scenarios.sweep_plots import ankle_bound_ns, fig41, polar_plot, push_bound_ns, survival_maps, with_bounds
+    from scenarios.bounds import ankle_bound_ns, push_bound_ns
+    from scenarios.sweep_plots import fig41, polar_plot, survival_maps, with_bounds
     from wbc.balance import distance_to_edge
 
     square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
@@ -127,7 +128,7 @@ def test_the_push_bound_is_where_the_pendulum_with_the_push_moment_stops_being_c
     """push_bound_ns against the moment balance about the support's edge, integrated: a point mass
     at constant height, its CoP on the edge P from the push's start, d/dt (m z_c ċ) = F z_p − m g d.
     Just under the bound the CoM stops short of P; just over it, it passes P."""
-    from scenarios.sweep_plots import _stance, ankle_bound_ns, push_bound_ns
+    from scenarios.bounds import _stance, ankle_bound_ns, push_bound_ns
 
     mass, com, _, hip = _stance("huron")
     height, duration, zc = 0.1, 0.1, com[2]

@@ -125,6 +125,27 @@ def capturable_impulse(mass: float, com_height: float, com_x: float, stance_edge
     return mass * omega * (stance_edge - com_x + (new_edge - stance_edge) * math.exp(-omega * step_time))
 
 
+def applied_push_factor(com_height: float, push_height: float, duration: float, gravity: float = GRAVITY) -> float:
+    """How much larger [–] the impulse F T of a constant push of ``duration`` T applied ``push_height``
+    above the ground may be than the impulse on the CoM of :func:`capturable_impulse` or the ankle
+    bound m ω d, for a body that holds no angular momentum about its CoM:
+
+        (z_c / z_p) · ωT / (1 − e^{−ωT}).
+
+    About the CoP P on the ground the momentum L_P = m z_c ċ + H_G changes by the push's moment
+    F z_p and gravity's; with H_G = 0 that is the linear inverted pendulum with the push as an
+    acceleration a = F z_p / (m z_c) of its CoM, and its capture point ξ = c + ċ/ω moves as
+    ξ̇ = ω (ξ − p) + a/ω. A push acting from t = 0 to T moves ξ at any later time by
+    (a/ω²)(e^{ωT} − 1) e^{−ωT} times e^{ωt}, where an impulse m a T at t = 0 on the CoM moves it by
+    (a T/ω) e^{ωt}: the ratio of the two is the second factor (the CoP working while the push acts;
+    1.21 for 0.1 s on HURON), the push's moment the first (0.60 for HURON's 0.1 m above the hip).
+    So it holds for every bound whose capture condition comes after the push has ended."""
+    if not (com_height > 0 and push_height > 0 and duration > 0):
+        raise ParameterError(f"need com_height, push_height and duration > 0, got {com_height}, {push_height}, {duration}")
+    wt = math.sqrt(gravity / com_height) * duration
+    return com_height / push_height * wt / -math.expm1(-wt)
+
+
 def support_polygon(points: np.ndarray) -> np.ndarray:
     """The convex hull (counter-clockwise, x y) of ground contact points (k x 2 or k x 3).
 
