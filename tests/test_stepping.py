@@ -245,12 +245,12 @@ def test_swing_modes_are_checked():
         SteppingGains(swing="teleport")
 
 
-def test_the_stepping_contacts_hold_only_when_asked(huron_bent):
-    """``contact_kp`` gives the stepping stack's soles a hold (a PD, critically damped) and the
-    default leaves Eq. 65's rigid contact; a non-positive gain is refused."""
-    plain = SteppingStack(huron_bent, SteppingGains(), 0.9)
+def test_the_stepping_contacts_hold_the_soles_unless_told_not_to(huron_bent):
+    """``contact_kp`` (10 by default) gives the stepping stack's soles a hold (a PD, critically
+    damped), ``None`` leaves Eq. 65's rigid contact; a non-positive gain is refused."""
+    plain = SteppingStack(huron_bent, SteppingGains(contact_kp=None), 0.9)
     assert all(contact.hold is None for contact in plain.stack.contacts.values())
-    held = SteppingStack(huron_bent, SteppingGains(contact_kp=10.0), 0.9)
+    held = SteppingStack(huron_bent, SteppingGains(), 0.9)
     laws = [contact.hold for contact in held.stack.contacts.values()]
     assert len(laws) == 2 and all(law.kp == 10.0 and law.kd == pytest.approx(2 * np.sqrt(10.0)) for law in laws)
     held.stack.remove_contact("left")

@@ -19,10 +19,10 @@ def _after_touchdown(result) -> float:
     # each also stands 10 N either side (README, "Stepping"): none sits on the edge of what it survives
     ("talos_legs", (125.0, 0.0, 0.0), 3.4, "frame", None),  # standing alone falls at 109 N forward
     ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame", None),  # at 138 N
-    ("huron_bent", (-100.0, 0.0, 0.0), 3.8, "frame", None),  # at 77 N backward
+    ("huron_bent", (-96.0, 0.0, 0.0), 4.0, "frame", None),  # at 77 N backward (it steps from 88 N; 110 N falls)
     ("talos_legs", (150.0, 0.0, 0.0), 3.4, "ik", None),  # the swing leg's joints on inverse-kinematics references
     ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame", 40.0),  # and 40 N more at 1.2 s, during the swing
-], ids=["talos-forward-125N", "huron-bent-forward-150N", "huron-bent-backward-100N", "talos-forward-150N-ik",
+], ids=["talos-forward-125N", "huron-bent-forward-150N", "huron-bent-backward-96N", "talos-forward-150N-ik",
         "huron-bent-forward-150N-then-40N-in-the-swing"])
 def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swing, second):
     pushes = (Push(force, 1.0, 0.1, height=0.1),) + (() if second is None else (Push((second, 0, 0), 1.2, 0.1, height=0.1),))

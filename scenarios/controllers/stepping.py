@@ -1,12 +1,10 @@
 """Stepping push recovery (thesis Ch. 7): when and where to step, the Bezier CoM and Gaussian swing
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
-Status (6 s runs, 25 N apart; the README's table has the sweep and the capturability bound beside
-it): on bent-knee HURON it steps and stands at 125–200 N forward (standing alone falls at 138 N)
-and 75–100 N backward (77 N), but not at 225 N forward, the issue's goal; on Talos legs at
-125–250 N forward (standing alone: every push up to 138 N). On a 6.25 N grid (2 N at the edge,
-2026-12-21) every push stands up to 212.5 N forward and 106.25 N backward on HURON, and up to 229 N
-forward on Talos legs. What stops HURON: in single support the
+Status (robust maxima on a 2 N grid from 40 N, 3 s after the push, 2026-12-22; the README's
+stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 206 N
+forward stands (standing alone, Table 3, falls at 138 N; the issue asks for 225 N) and up to 108 N
+backward (77 N); on Talos legs up to 230 N forward (140 N). What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
@@ -43,7 +41,7 @@ Eq. 65), torque and joint limits. The swing leg: the thesis gives its joints ref
 (``swing="ik"``, :mod:`.swing_ik`); the default tracks the swing sole with a frame task in the
 same QP instead (what TSID users do), so that the swing foot's error is a task error the QP
 trades openly against the others. Departures, each written in :class:`SteppingGains`; among
-them the trunk's orientation held by a frame task, because Ḣ_des alone fixes no angle (the same
+them the soles' contacts pulled back to where they began (``contact_kp``), and the trunk's orientation held by a frame task, because Ḣ_des alone fixes no angle (the same
 reason as the standing controller's trunk feedback).
 """
 
@@ -134,16 +132,17 @@ class SteppingGains:
     infeasible (stopping it needed a negative normal force under the stance sole), the torques were
     held and the robot fell (bent-knee HURON, 225 N). The README's stepping section measures the
     three. ``contact_kp`` [1/s²]: the soles' contacts pulled back to where each began, critically
-    damped (:class:`tasks.contact.RigidContact`'s hold; ``None``, the default, is Eq. 65). Under
-    Eq. 65 a trailing sole lifted 4 cm by the landing foot's impact stays in the air, turning, while
-    the QP counts its force (bent-knee HURON, 225 N forward: half a second, 40°, and a fall
-    sideways). Measured on 2026-12-22 with 10 (robust maxima, 6.25 N grid, 2 N at the edge, 3 s after
-    the push; Eq. 65's beside): bent-knee HURON forward 189.5 N on the grid from 125 N (212.5 N), but
-    200–225 N stand above the hole at 191.5–193.75 N, and 221.25 N on the grid from 40 N; backward
-    127 N (106.25 N); Talos legs forward 229 N (229 N). The hold's pull on a sole tipping on its
-    edge can leave the QP infeasible (at 193.75 N, 64 control steps held the last torques and the
-    trailing foot kicked up 18 cm), and 20 or 40 did worse forward (191.5, 212.5 N): so it is offered,
-    not the default.
+    damped (:class:`tasks.contact.RigidContact`'s hold, TSID's contact gains); ``None`` is Eq. 65.
+    A departure from Eq. 65, under which a sole counted as a contact keeps whatever velocity it
+    has: a trailing sole lifted 4 cm by the landing foot's impact stayed in the air, turning, while
+    the QP counted its force (bent-knee HURON, 225 N forward: half a second, 40°, and a fall
+    sideways). Measured on 2026-12-22 after the push-timing fix (robust maxima on a 2 N grid from
+    40 N, 3 s after the push; Eq. 65's beside): bent-knee HURON forward 206 N (192 N), backward
+    108 N (100 N), Talos legs forward 230 N (230 N). Before that fix and the controller's two of
+    that day, on a 6.25 N grid from 125 N, it had given 189.5 N forward against Eq. 65's 212.5 N
+    (and 221.25 N on the grid from 40 N). The hold's pull on a sole tipping on its edge can leave
+    the QP infeasible (at 193.75 N then, 64 control steps held the last torques and the trailing
+    foot kicked up 18 cm); 20 or 40 did worse forward then (191.5, 212.5 N on that grid).
     ``solver``: ``"weighted"`` (Eq. 65's one weighted QP) or ``"hqp"`` (the linear momentum and
     the trunk a level above the angular momentum, the swing, the posture and the regularisation).
     ``single_support_com``, the CoM reference from lift-off to the standing controller's return:
@@ -201,7 +200,7 @@ class SteppingGains:
     w_trunk: float = 10.0
     w_force: float = 1e-7
     w_limits: float | None = 1e4
-    contact_kp: float | None = None
+    contact_kp: float | None = 10.0
     sole_margin: float = 0.015
     solver: str = "weighted"
     single_support_com: str = "capture"
