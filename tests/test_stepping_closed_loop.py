@@ -22,8 +22,10 @@ def _after_touchdown(result) -> float:
     ("huron_bent", (-96.0, 0.0, 0.0), 4.0, "frame", None),  # at 77 N backward (it steps from 88 N; 110 N falls)
     ("talos_legs", (150.0, 0.0, 0.0), 3.4, "ik", None),  # the swing leg's joints on inverse-kinematics references
     ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame", 40.0),  # and 40 N more at 1.2 s, during the swing
+    # 170 N 20 deg to the left of forward: the left foot steps forward and out (standing alone falls at 180 N)
+    ("huron_bent", (159.7, 58.1, 0.0), 3.4, "frame", None),
 ], ids=["talos-forward-125N", "huron-bent-forward-150N", "huron-bent-backward-96N", "talos-forward-150N-ik",
-        "huron-bent-forward-150N-then-40N-in-the-swing"])
+        "huron-bent-forward-150N-then-40N-in-the-swing", "huron-bent-170N-forward-left"])
 def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swing, second):
     pushes = (Push(force, 1.0, 0.1, height=0.1),) + (() if second is None else (Push((second, 0, 0), 1.2, 0.1, height=0.1),))
     result = run(Scenario("step", robot=robot, controller="stepping", duration=duration, pushes=pushes,
@@ -33,6 +35,8 @@ def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swin
     assert m["steps_taken"] >= 1 and len(m["steps"]) == m["steps_taken"]  # every step landed
     first = m["steps"][0]
     assert np.sign(first["length_x_m"]) == np.sign(force[0]) and abs(first["length_x_m"]) > 0.1  # along the push
+    if force[1]:  # the foot on the side the push goes to steps, and out to that side
+        assert first["swing"] == ("left" if force[1] > 0 else "right") and first["length_y_m"] * force[1] > 0.05 * abs(force[1])
     # touchdown is where the sole meets the ground, a few cm short of the foothold when the swing lags
     # its reference; the bound catches a sole that lands nowhere near its plan
     assert abs(first["touchdown_error_x_m"]) < 0.25 and abs(first["touchdown_error_y_m"]) < 0.1
@@ -51,6 +55,21 @@ def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swin
     assert np.all(np.abs(log["sole_corners"][tail][..., 2]) < 0.005)  # ...and flat on it: every corner
     assert np.all(np.linalg.norm(log["com_velocity"][tail][:, :2], axis=1) < 0.05)
     assert m["settled_x_s"] is not None and m["settled_y_s"] is not None  # settled over the new support
+
+
+def test_a_sideways_push_that_standing_absorbs_takes_no_step():
+    """125 N to the left on bent-knee HURON (it stands up to 136 N sideways, 2 N grid): the planner
+    does not step, since one sideways step from double support captures less than the feet do
+    (StepPlanner.worth_stepping); the standing controller stays in charge and the robot stands still."""
+    result = run(Scenario("step", robot="huron_bent", controller="stepping", duration=3.0,
+                          pushes=(Push((0.0, 125.0, 0.0), 1.0, 0.1, height=0.1),)))
+    m, log = result.metrics, result.log
+    assert not m["fell"], m["fall_reason"]
+    assert m["steps_taken"] == 0 and np.all(log["phase"] == 0.0)
+    assert m["com_travel_y_m"] > 0.005  # the push moved it to the left; it comes to rest on both feet
+    tail = log["t"] >= log["t"][-1] - 0.3
+    assert np.all(log["foot_on_ground"][tail] > 0.5)
+    assert np.all(np.linalg.norm(log["com_velocity"][tail][:, :2], axis=1) < 0.05)
 
 
 def test_support_margins_follow_the_feet_on_the_ground():
