@@ -3,8 +3,8 @@ references, and the QP of Eq. 65–71 over contacts that come and go.
 
 Status (robust maxima on a 2 N grid from 40 N, 3 s after the push, 2026-12-22; the README's
 stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 206 N
-forward stands (standing alone, Table 3, falls at 138 N; the issue asks for 225 N) and up to 108 N
-backward (77 N); on Talos legs up to 230 N forward (140 N). What stops HURON: in single support the
+forward stands (standing alone, Table 3, falls at 136 N; the issue asks for 225 N) and up to 108 N
+backward (77 N); on Talos legs up to 230 N forward (160 N). What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
