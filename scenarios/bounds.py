@@ -29,13 +29,25 @@ BOUND_NAMES = {"ankle_bound_ns": "the LIPM ankle bound (an impulse on the CoM)",
 
 
 @functools.lru_cache(maxsize=None)
+def _nominal(robot_name: str) -> tuple:
+    """A robot and its state in the nominal stance, at rest (once per robot)."""
+    robot = robots.load(robot_name)
+    return robot, ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
+
+
 def _stance(robot_name: str) -> tuple[float, np.ndarray, np.ndarray, float]:
     """Mass, CoM, support polygon and the height of the hip-pitch axis above the ground, of a
-    robot's nominal stance (once per robot)."""
-    robot = robots.load(robot_name)
+    robot's nominal stance."""
+    robot, state = _nominal(robot_name)
     q = robot.nominal_configuration()
-    state = ModelState(robot).update(q, np.zeros(robot.nv))
     return robot.mass, state.com.copy(), support_polygon(robot.sole_corners(q)[:, :2]), float(q[2] + hip_height(robot))
+
+
+def _soles(robot_name: str) -> dict:
+    """Each sole's frame origin (world) and rectangle in the robot's nominal stance."""
+    robot, state = _nominal(robot_name)
+    return {side: (state.frame_placement(robot.frame_id(foot.sole_frame)).translation.copy(), foot.sole)
+            for side, foot in robot.feet.items()}
 
 
 def ankle_bound_ns(robot_name: str, direction_deg: float) -> float:
@@ -73,18 +85,17 @@ def step_bound_ns(robot_name: str, direction_deg: float, gains=None) -> float:
     ``max_width`` between the soles across), the CoP until then on the stance sole's edge along the
     push and the capture point at touchdown at the new sole's far edge, both ``sole_margin`` in; the
     nominal stance, the push an impulse on the CoM. Forward and backward either foot steps; to a side,
-    the foot on that side. ``gains``: :class:`~scenarios.controllers.stepping.SteppingGains` (its
-    defaults when None)."""
+    the foot on that side. Sideways the CoM starts beyond the stance sole's inner edge, between the
+    feet, so the one step from double support captures less than the ankle bound of both feet
+    (bent-knee HURON 6.1 against 17.8 N s): the bound says not to step, as the planner decides
+    (:meth:`~scenarios.controllers.step_planner.StepPlanner.worth_stepping`). ``gains``:
+    :class:`~scenarios.controllers.stepping.SteppingGains` (its defaults when None)."""
     from .controllers.stepping import SteppingGains
 
     g = gains or SteppingGains()
     axis = _axis(direction_deg)
-    robot = robots.load(robot_name)
     mass, com, _, _ = _stance(robot_name)
-    state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
-    stance = "right" if axis == 1 else "left"  # a push to the left steps the left foot
-    sole = robot.foot(stance).sole
-    origin = state.frame_placement(robot.frame_id(robot.foot(stance).sole_frame)).translation
+    origin, sole = _soles(robot_name)["right" if axis == 1 else "left"]  # a push to the left steps the left foot
     sign = 1.0 if axis in (0, 1) else -1.0  # positions along the push
     if axis in (0, 2):
         centre = origin[0] + (sole.front - sole.back) / 2
@@ -112,22 +123,32 @@ def step_push_bound_ns(robot_name: str, direction_deg: float, height: float, dur
     return float(step_bound_ns(robot_name, direction_deg, g) * applied_push_factor(com[2], hip + height, duration))
 
 
-def scenario_bounds(scenario) -> dict[str, float]:
+def scenario_bounds(scenario) -> tuple[dict[str, float], str | None]:
     """The bounds [N s] for a one-push scenario's push on a named robot (its direction, height above
     the hip and duration): ``ankle_bound_ns`` and ``push_bound_ns``; for the stepping controller,
-    along the robot's axes, ``step_bound_ns`` and ``step_push_bound_ns`` with its gains too. Empty for
-    a user's own robot description or a push at a body's point (no height above the hip)."""
+    along the robot's axes, ``step_bound_ns`` and ``step_push_bound_ns`` with its gains too. With
+    them, why a bound is missing (None when none is): a user's own robot description, a push at a
+    body's point (no height above the hip) or not horizontal, a push off the axes or longer than the
+    step."""
     push = scenario.pushes[0]
-    if not isinstance(scenario.robot, str) or push.body is not None or push.point is not None:
-        return {}
-    direction = math.degrees(math.atan2(push.force[1], push.force[0]))
+    force = np.asarray(push.force, float)
+    if not isinstance(scenario.robot, str):
+        return {}, "no bounds for a robot description (they are for the named robots' nominal stances)"
+    if push.body is not None or push.point is not None:
+        return {}, "no bounds for a push at a body's point (they take the push's height above the hip)"
+    if abs(force[2]) > 1e-9 * np.linalg.norm(force) or not np.linalg.norm(force[:2]) > 0:
+        return {}, "no bounds for a push that is not horizontal"
+    direction = math.degrees(math.atan2(force[1], force[0]))
     out = {"ankle_bound_ns": ankle_bound_ns(scenario.robot, direction),
            "push_bound_ns": push_bound_ns(scenario.robot, direction, push.height, push.duration)}
-    if scenario.controller == "stepping":
-        try:
-            out["step_bound_ns"] = step_bound_ns(scenario.robot, direction, scenario.stepping)
-            out["step_push_bound_ns"] = step_push_bound_ns(scenario.robot, direction, push.height, push.duration,
-                                                           scenario.stepping)
-        except ParameterError:  # off the axes, or a push longer than the step: no one-step bound
-            pass
-    return out
+    if scenario.controller != "stepping":
+        return out, None
+    try:
+        out["step_bound_ns"] = step_bound_ns(scenario.robot, direction, scenario.stepping)
+        out["step_push_bound_ns"] = step_push_bound_ns(scenario.robot, direction, push.height, push.duration,
+                                                       scenario.stepping)
+    except ParameterError as error:  # off the axes, or a push longer than the step
+        return out, f"no one-step bound: {error}"
+    if out["step_bound_ns"] < out["ankle_bound_ns"]:
+        return out, "the one step from double support captures less than the feet do (the bound says not to step)"
+    return out, None

@@ -159,13 +159,15 @@ def _maxpush(args) -> int:
     if result.islands:
         print(f"  survival is not monotonic: above the first fall, {', '.join(f'{f:g}' for f in result.islands)} N "
               "survived too")
-    bounds = scenario_bounds(scenario)
+    bounds, missing = scenario_bounds(scenario)
     if bounds and result.maximum is not None:
         impulse = result.maximum * scenario.pushes[0].duration
         for key, name in BOUND_NAMES.items():
             if key in bounds:
                 print(f"  {impulse:.1f} N s: {impulse / bounds[key]:.2f} of {name} {bounds[key]:.1f} N s "
                       f"({bounds[key] / scenario.pushes[0].duration:.0f} N)")
+    if missing:
+        print(f"  {missing}")
     path = os.path.join(run_folder(args.out, scenario.name, scenario.robot), "maxpush.json")
     with open(path, "w") as f:
         json.dump({"scenario": scenario.name, "robot": scenario.robot, "controller": scenario.controller,

@@ -187,36 +187,50 @@ def test_the_push_as_applied_lands_the_capture_point_on_the_new_edge_at_the_boun
 
 
 def test_the_one_step_bounds_of_the_stepping_controller():
-    """step_bound_ns is capturable_impulse at the planner's reach and timing from the nominal stance
-    (HURON's toe 0.172 m ahead of its sole frame, heel 0.05 m behind, the soles 0.155 m apart)."""
+    """step_bound_ns is capturable_impulse at the planner's reach and timing from the nominal stance:
+    forward from the stance toe to the new sole's toe max_step ahead, backward heel to heel, to the
+    left from the right sole's inner edge to the left sole's outer edge max_width from it."""
+    from dataclasses import replace
+
     import robots
-    from wbc import ModelState
-    from scenarios.bounds import _stance, step_bound_ns, step_push_bound_ns
-    from scenarios.controllers.stepping import SteppingGains
+    from scenarios.bounds import _stance, scenario_bounds, step_bound_ns, step_push_bound_ns
     from scenarios.controllers.step_planner import PlannerGains
+    from scenarios.controllers.stepping import SteppingGains
+    from scenarios.thesis import get
+    from wbc import ModelState
 
     mass, com, _, hip = _stance("huron_bent")
     robot = robots.load("huron_bent")
     sole = robot.foot("left").sole
     state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
-    x = state.frame_placement(robot.frame_id(robot.foot("left").sole_frame)).translation[0]
+    left, right = (state.frame_placement(robot.frame_id(robot.foot(side).sole_frame)).translation for side in ("left", "right"))
     g = SteppingGains()
-    T, margin, reach = g.lift_ramp + g.step_duration, g.sole_margin, g.planner.max_step
+    T, margin, reach, width = g.lift_ramp + g.step_duration, g.sole_margin, g.planner.max_step, g.planner.max_width
+    x = left[0]
     forward = capturable_impulse(mass, com[2], com[0], x + sole.front - margin, x + sole.front + reach - margin, T)
     assert step_bound_ns("huron_bent", 0.0) == pytest.approx(forward)
     backward = capturable_impulse(mass, com[2], -com[0], sole.back - x - margin, sole.back - x + reach - margin, T)
     assert step_bound_ns("huron_bent", 180.0) == pytest.approx(backward)
-    assert step_bound_ns("huron_bent", 90.0) == pytest.approx(step_bound_ns("huron_bent", -90.0))  # symmetric robot
+    inner = right[1] + sole.half_width - margin
+    sideways = capturable_impulse(mass, com[2], com[1], inner, right[1] + width + sole.half_width - margin, T)
+    assert step_bound_ns("huron_bent", 90.0) == pytest.approx(sideways) and com[1] > inner  # the CoM starts past it
+    assert step_bound_ns("huron_bent", -90.0) == pytest.approx(sideways)  # a symmetric robot
     longer = SteppingGains(planner=PlannerGains(max_step=0.5))
     assert step_bound_ns("huron_bent", 0.0, longer) > forward
     factor = step_push_bound_ns("huron_bent", 0.0, 0.1, 0.1) / forward
     assert factor == pytest.approx(applied_push_factor(com[2], hip + 0.1, 0.1)) and 0.6 < factor < 0.8
-    from dataclasses import replace
-    from scenarios.bounds import scenario_bounds
-    from scenarios.thesis import get
-    bounds = scenario_bounds(get("step-backward-100N"))
-    assert bounds["step_bound_ns"] == pytest.approx(backward) and bounds["step_push_bound_ns"] < backward
-    assert "step_bound_ns" not in scenario_bounds(replace(get("step-backward-100N"), controller="momentum"))
+    bounds, missing = scenario_bounds(get("step-backward-100N"))
+    assert bounds["step_bound_ns"] == pytest.approx(backward) and bounds["step_push_bound_ns"] < backward and missing is None
+    standing, missing = scenario_bounds(replace(get("step-backward-100N"), controller="momentum"))
+    assert "step_bound_ns" not in standing and standing["ankle_bound_ns"] > 0 and missing is None
+    _, missing = scenario_bounds(get("step-left-125N"))
+    assert "not to step" in missing  # sideways the step captures less than the feet
+    diagonal = get("step-forward-150N")
+    diagonal = replace(diagonal, pushes=(replace(diagonal.pushes[0], force=(100.0, 100.0, 0.0)),))
+    bounds, missing = scenario_bounds(diagonal)
+    assert "step_bound_ns" not in bounds and "axes" in missing
+    lifting = replace(diagonal, pushes=(replace(diagonal.pushes[0], force=(100.0, 0.0, 50.0)),))
+    assert scenario_bounds(lifting) == ({}, "no bounds for a push that is not horizontal")
     with pytest.raises(ParameterError, match="axes"):
         step_bound_ns("huron_bent", 45.0)
     with pytest.raises(ParameterError, match="outlasts"):

@@ -117,8 +117,8 @@ def capturable_impulse(mass: float, com_height: float, com_x: float, stance_edge
 
     With ξ = c + ċ/ω and ξ̇ = ω (ξ − p): ξ(T) = p + (ξ₀ − p) e^{ωT} ≤ x_new, so
     ċ₀ ≤ ω (p − c₀ + (x_new − p) e^{−ωT}) and the impulse m ċ₀. The push is taken as instantaneous
-    and acting on the CoM (a 0.1 s push while the step is planned, and its moment, make the real
-    figure smaller)."""
+    and acting on the CoM: a push applied above the CoM for a while changes it by
+    :func:`applied_push_factor` (its moment makes it smaller, its duration larger)."""
     if not (mass > 0 and com_height > 0 and step_time >= 0):
         raise ParameterError(f"need mass > 0, com_height > 0 and step_time >= 0, got {mass}, {com_height}, {step_time}")
     omega = math.sqrt(gravity / com_height)
