@@ -20,7 +20,7 @@ def _after_touchdown(result) -> float:
     # each also stands 10 N either side (README, "Stepping"): none sits on the edge of what it survives
     ("talos_legs", (125.0, 0.0, 0.0), 3.4, "frame", None),  # it steps (Table 3 alone stands it, feet rocking)
     ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame", None),  # Table 3 alone falls at 136 N
-    ("huron_bent", (196.0, 0.0, 0.0), 3.8, "frame", None),  # 1.44 times that; every push to 206 N stands
+    ("huron_bent", (196.0, 0.0, 0.0), 3.8, "frame", None),  # 1.44 times that; every push to 224 N stands
     ("huron_bent", (-96.0, 0.0, 0.0), 4.0, "frame", None),  # Table 3 alone falls at 77 N; it steps from 88 N, 110 N falls
     ("talos_legs", (150.0, 0.0, 0.0), 3.4, "ik", None),  # the swing leg's joints on inverse-kinematics references
     ("huron_bent", (150.0, 0.0, 0.0), 3.4, "frame", 40.0),  # and 40 N more at 1.2 s, during the swing

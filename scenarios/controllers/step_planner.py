@@ -58,8 +58,11 @@ class PlannerGains:
     the step must take out): measured on both robots, 6 s runs at 25 N steps (README), it left
     bent-knee HURON's forward survival at 125–200 N and cost Talos legs 225 N, so it is
     offered, not the default. ``max_step`` is
-    0.45 m where it was 0.35 m: at 200 N forward HURON's capture point at touchdown was past the
-    shorter step's reach (one-step bounds in the README)."""
+    0.48 m. It was 0.35 m, then 0.45 m: at 200 N forward HURON's capture point at touchdown was past
+    the shorter step's reach (one-step bounds in the README). With the soles held (the stepping
+    controller's ``contact_kp``), on the 2 N grid from 40 N (2026-12-22), bent-knee HURON stood every
+    push forward to 224 N with 0.48 m, to 206 N with 0.45 m, and from 180 N to 204 N with 0.5 or
+    0.55 m, whose longer plans the swing, at its hip's torque limit, lands further short of."""
 
     when_linear: float = 6.0
     when_angular: float = 2.0
@@ -67,7 +70,7 @@ class PlannerGains:
     where_angular: float = 2.0
     margin: float = 0.0
     planner: str = "predicted_capture"
-    max_step: float = 0.45
+    max_step: float = 0.48
     min_width: float = 0.15
     max_width: float = 0.35
     lateral_threshold: float = 0.1

@@ -2,7 +2,7 @@
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
 Status (robust maxima on a 2 N grid from 40 N, 3 s after the push, 2026-12-22; the README's
-stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 206 N
+stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 224 N
 forward stands (standing alone, Table 3, falls at 136 N; the issue asks for 225 N) and up to 108 N
 backward (77 N); on Talos legs up to 230 N forward (160 N). What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
@@ -137,7 +137,7 @@ class SteppingGains:
     has: a trailing sole lifted 4 cm by the landing foot's impact stayed in the air, turning, while
     the QP counted its force (bent-knee HURON, 225 N forward: half a second, 40°, and a fall
     sideways). Measured on 2026-12-22 after the push-timing fix (robust maxima on a 2 N grid from
-    40 N, 3 s after the push; Eq. 65's beside): bent-knee HURON forward 206 N (192 N), backward
+    40 N, 3 s after the push, the planner's reach then 0.45 m; Eq. 65's beside): bent-knee HURON forward 206 N (192 N), backward
     108 N (100 N), Talos legs forward 230 N (230 N). Before that fix and the controller's two of
     that day, on a 6.25 N grid from 125 N, it had given 189.5 N forward against Eq. 65's 212.5 N
     (and 221.25 N on the grid from 40 N). The hold's pull on a sole tipping on its edge can leave
