@@ -73,11 +73,11 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
     _step("step-left-125N", "huron_bent", (_push(0, lateral=125),),
           "125 N to the left, bent-knee HURON: no step pays sideways, the standing controller keeps it"),
     _step("step-second-push", "huron_bent", (_push(150), _push(60, start=1.2)),
-          "150 N forward, then 60 N more during the swing, bent-knee HURON: falls (40 N more is absorbed; "
-          "docs/stepping.md)"),
+          "150 N forward, then 60 N more during the swing, bent-knee HURON: one step (it fell before the "
+          "soles were held and the reach was 0.48 m; docs/stepping.md)"),
     _step("step-forward-225N", "huron_bent", (_push(225),),
-          "225 N forward, bent-knee HURON, the stepping issue's goal: falls after three steps (in single support "
-          "the QP's CMP stays behind the stance ankle; docs/stepping.md)"),
+          "225 N forward, bent-knee HURON, the stepping issue's goal: two steps, the first landing 10 cm short "
+          "(every push to 224 N stands, 226 N falls; docs/stepping.md)"),
     _step("step-forward-200N-talos", "talos_legs", (_push(200),),
           "200 N forward, Talos legs (standing alone, Table 3, falls at 140 N): one step (thesis Ch. 7)", duration=6.0),
 ]}
