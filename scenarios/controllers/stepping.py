@@ -41,8 +41,9 @@ Eq. 65), torque and joint limits. The swing leg: the thesis gives its joints ref
 (``swing="ik"``, :mod:`.swing_ik`); the default tracks the swing sole with a frame task in the
 same QP instead (what TSID users do), so that the swing foot's error is a task error the QP
 trades openly against the others. Departures, each written in :class:`SteppingGains`; among
-them the soles' contacts pulled back to where they began (``contact_kp``), and the trunk's orientation held by a frame task, because Ḣ_des alone fixes no angle (the same
-reason as the standing controller's trunk feedback).
+them the soles' contacts pulled back to where they began (``contact_kp``), and the trunk's
+orientation held by a frame task, because Ḣ_des alone fixes no angle (the same reason as the
+standing controller's trunk feedback).
 """
 
 from __future__ import annotations
@@ -137,8 +138,8 @@ class SteppingGains:
     has: a trailing sole lifted 4 cm by the landing foot's impact stayed in the air, turning, while
     the QP counted its force (bent-knee HURON, 225 N forward: half a second, 40°, and a fall
     sideways). Measured on 2026-12-22 after the push-timing fix (robust maxima on a 2 N grid from
-    40 N, 3 s after the push, the planner's reach then 0.45 m; Eq. 65's beside): bent-knee HURON forward 206 N (192 N), backward
-    108 N (100 N), Talos legs forward 230 N (230 N). Before that fix and the controller's two of
+    40 N, 3 s after the push, the planner's reach then 0.45 m; Eq. 65's beside): bent-knee HURON
+    forward 206 N (192 N), backward 108 N (100 N), Talos legs forward 230 N (230 N). Before that fix and the controller's two of
     that day, on a 6.25 N grid from 125 N, it had given 189.5 N forward against Eq. 65's 212.5 N
     (and 221.25 N on the grid from 40 N). The hold's pull on a sole tipping on its edge can leave
     the QP infeasible (at 193.75 N then, 64 control steps held the last torques and the trailing
@@ -410,7 +411,7 @@ class Swing(Phase):
             s.linear.set_reference(c, dc, ddc)
             s.height.set_reference(c, dc, ddc)
         elapsed = t - self.t0 - g.lift_ramp
-        s.stack.advance(t)  # the lift-off ramp's end removes the contact now: the swing task is added in the same step
+        s.stack.advance(t)  # a lift-off ramp that ends removes the contact now: the swing task comes in this step
         if plan.swing not in s.stack.contacts and s.swing_task is None:
             if g.swing == "ik":
                 s.track_swing_joints(plan.swing)
@@ -548,9 +549,10 @@ class SteppingRecovery(Controller):
 
     def renew_stack(self) -> None:
         """A fresh stack with both soles for the next step, if the last step's is still in place (its
-        state has been updated: a fresh stack's has not). The standing phase asks for it in its second control step (or when it decides a step): built in
-        the step that hands back to the standing controller, with that controller, it made that
-        control step 4.5 ms long (bent-knee HURON, 150 N forward; 0.5 ms is usual)."""
+        state has been updated: a fresh stack's has not). The standing phase asks for it in its
+        second control step (or when it decides a step): built in the step that hands back to the
+        standing controller, with that controller, it made that control step 4.5 ms long
+        (bent-knee HURON, 150 N forward; 0.5 ms is usual)."""
         if self.stepping.state.step:
             self.stepping = SteppingStack(self.robot, self.gains, self.mu)
 
