@@ -2,8 +2,8 @@
 
 Standing, the ankle strategy (issue 11): :func:`ankle_bound_ns`, m ω d with the push an impulse on
 the CoM, and :func:`push_bound_ns`, the same pendulum given the push as it is applied (its height
-and duration). Stepping, one step (issue 10): :func:`step_bound_ns`, :func:`wbc.balance.capturable_impulse`
-for the stepping controller's timing and reach, and :func:`step_push_bound_ns`, the same for the
+and duration). Stepping, one step (issue 10): :func:`step_bound_ns`, the pendulum's capture point
+under the stepping controller's timing, reach and CoP in any horizontal direction, and :func:`step_push_bound_ns`, the same for the
 push as applied. Each from the robot's nominal stance; the push as applied scales the impulse
 bounds by :func:`wbc.balance.applied_push_factor`.
 """
@@ -17,7 +17,9 @@ import numpy as np
 
 import robots
 from wbc import ModelState
-from wbc.balance import GRAVITY, applied_push_factor, capturable_impulse, distance_to_edge, support_polygon
+from robots.description import SoleRectangle
+from wbc.balance import (GRAVITY, applied_push_factor, distance_to_edge, nearest_in_polygon, polygon_margin,
+                         support_polygon)
 from wbc.errors import ParameterError
 from wbc.sim.pybullet_sim import hip_height
 
@@ -69,43 +71,109 @@ def push_bound_ns(robot_name: str, direction_deg: float, height: float, duration
     return float(ankle_bound_ns(robot_name, direction_deg) * applied_push_factor(com[2], hip + height, duration))
 
 
-def _axis(direction_deg: float) -> int:
-    """The push's principal direction: 0 forward, 1 left, 2 backward, 3 right."""
-    quarter = (direction_deg % 360.0) / 90.0
-    if abs(quarter - round(quarter)) > 1e-9:
-        raise ParameterError(f"the one-step bound is for pushes along the robot's axes (0, 90, 180, 270 deg), "
-                             f"got {direction_deg:g} deg")
-    return int(round(quarter)) % 4
-
-
 def step_bound_ns(robot_name: str, direction_deg: float, gains=None) -> float:
-    """The largest impulse [N s] the linear inverted pendulum captures with one step of the stepping
-    controller (:func:`wbc.balance.capturable_impulse`): the step lands ``lift_ramp + step_duration``
-    after the push (decided at once), as far as the planner reaches (``max_step`` along x,
-    ``max_width`` between the soles across), the CoP until then on the stance sole's edge along the
-    push and the capture point at touchdown at the new sole's far edge, both ``sole_margin`` in; the
-    nominal stance, the push an impulse on the CoM. Forward and backward either foot steps; to a side,
-    the foot on that side. Sideways the CoM starts beyond the stance sole's inner edge, between the
-    feet, so the one step from double support captures less than the ankle bound of both feet
+    """The largest impulse [N s] on the CoM, along ``direction_deg``, that the linear inverted
+    pendulum captures with one step of the stepping controller, every smaller one captured too.
+
+    From the nominal stance, at rest: the step is decided at once and lands T = ``lift_ramp +
+    step_duration`` later; until then the CoP is the stance sole's point nearest the capture point
+    ξ₀ (the sole shrunk by ``sole_margin``, as the controller asks for it), which stays the nearest
+    while ξ runs away from it, so ξ(T) = p + (ξ₀ − p) e^{ωT} (Eq. 61's capture point); the step
+    captures if some foothold within the planner's reach (``max_step`` along the stance sole's
+    heading, ``max_width`` across, at least the present stance width, the legs never crossing) puts
+    ξ(T) inside the new support polygon, both soles shrunk by ``sole_margin``. The swing foot is the
+    planner's: the one on the push's side, or for a push along x either (the larger bound). Along
+    the robot's axes this is :func:`wbc.balance.capturable_impulse` with the CoP on the stance
+    sole's edge and ξ(T) on the new sole's far edge. Off them the lateral reach binds: the CoM,
+    between the feet, runs sideways off the stance sole while the swing lasts (bent-knee HURON:
+    36.1 N s forward, 16.0 N s at 22.5° from it). To a side the CoM starts beyond the stance sole's
+    inner edge, so one step from double support captures less than the ankle bound of both feet
     (bent-knee HURON 6.1 against 17.8 N s): the bound says not to step, as the planner decides
     (:meth:`~scenarios.controllers.step_planner.StepPlanner.worth_stepping`). ``gains``:
     :class:`~scenarios.controllers.stepping.SteppingGains` (its defaults when None)."""
     from .controllers.stepping import SteppingGains
 
     g = gains or SteppingGains()
-    axis = _axis(direction_deg)
     mass, com, _, _ = _stance(robot_name)
-    origin, sole = _soles(robot_name)["right" if axis == 1 else "left"]  # a push to the left steps the left foot
-    sign = 1.0 if axis in (0, 1) else -1.0  # positions along the push
-    if axis in (0, 2):
-        centre = origin[0] + (sole.front - sole.back) / 2
-        half = (sole.front + sole.back) / 2
-        com_x, reach = com[0], g.planner.max_step
-    else:
-        centre, half, com_x, reach = origin[1], sole.half_width, com[1], g.planner.max_width
-    edge = sign * centre + half - g.sole_margin
-    new_edge = sign * centre + reach + half - g.sole_margin
-    return float(capturable_impulse(mass, com[2], sign * com_x, edge, new_edge, g.lift_ramp + g.step_duration))
+    omega = math.sqrt(GRAVITY / com[2])
+    angle = math.radians(direction_deg)
+    push = np.array([math.cos(angle), math.sin(angle)])
+    growth = math.exp(omega * (g.lift_ramp + g.step_duration))
+    soles = _shrunk_soles(robot_name, g.sole_margin)
+    best = 0.0
+    for swing in _swing_feet(push, g.planner):
+        stance = next(side for side in soles if side != swing)
+        captures = _one_step_capture(soles, swing, stance, g.planner)
+
+        def captured(impulse: float) -> bool:
+            xi0 = com[:2] + impulse / (mass * omega) * push
+            p = nearest_in_polygon(xi0, soles[stance][1])
+            return captures(p + (xi0 - p) * growth)
+
+        best = max(best, _first_failure(captured, 10.0 * mass * omega))  # 10 m of capture point: beyond any reach
+    return best
+
+
+def _swing_feet(push: np.ndarray, planner) -> list[str]:
+    """The feet the planner may step with for a push along ``push`` (x y) from rest: the foot on the
+    push's side once its sideways part exceeds ``lateral_threshold`` of its forward part
+    (:meth:`~scenarios.controllers.step_planner.StepPlanner.plan`), else either."""
+    if abs(push[1]) > max(planner.lateral_threshold * abs(push[0]), 1e-9):
+        return ["left" if push[1] > 0 else "right"]
+    return ["left", "right"]
+
+
+def _shrunk_soles(robot_name: str, margin: float) -> dict:
+    """Each sole in the nominal stance, shrunk by ``margin``: its centre (x y), its polygon
+    (counter-clockwise, x y), its corners' offsets from its centre and its heading (cos, sin)."""
+    robot, state = _nominal(robot_name)
+    out = {}
+    for side, foot in robot.feet.items():
+        placement = state.frame_placement(robot.frame_id(foot.sole_frame))
+        sole = foot.sole
+        shrunk = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
+        corners = shrunk.corners() @ placement.rotation.T + placement.translation
+        centre = placement.translation + placement.rotation @ np.array([(sole.front - sole.back) / 2, 0.0, 0.0])
+        heading = placement.rotation[:2, 0] / np.linalg.norm(placement.rotation[:2, 0])
+        out[side] = (centre[:2], support_polygon(corners), corners[:, :2] - centre[:2], heading)
+    return out
+
+
+def _one_step_capture(soles: dict, swing: str, stance: str, planner):
+    """Whether a point (x y) is inside the support after the best step of ``swing`` (the new sole's
+    centre at the point, clipped to the planner's reach from the stance sole's centre, as
+    :meth:`~scenarios.controllers.step_planner.StepPlanner.foothold` clips it)."""
+    centre, polygon, _, heading = soles[stance]
+    swing_centre, _, swing_corners, _ = soles[swing]
+    lateral_axis = np.array([-heading[1], heading[0]])
+    side = 1.0 if float((swing_centre - centre) @ lateral_axis) > 0 else -1.0
+    width = max(planner.min_width, side * float((swing_centre - centre) @ lateral_axis))
+
+    def captures(point: np.ndarray) -> bool:
+        offset = point - centre
+        forward = min(max(float(offset @ heading), -planner.max_step), planner.max_step)
+        across = side * min(max(side * float(offset @ lateral_axis), width), max(width, planner.max_width))
+        new = centre + forward * heading + across * lateral_axis
+        return polygon_margin(point, support_polygon(np.vstack([polygon, swing_corners + new]))) >= 0
+
+    return captures
+
+
+def _first_failure(holds, high: float, step: float = 0.05, tolerance: float = 1e-9) -> float:
+    """The least x ≥ 0 where ``holds(x)`` first turns false, scanning by ``step`` from 0 and bisecting
+    the last bracket (0 if it fails at 0, ``high`` if it never fails below it)."""
+    if not holds(0.0):
+        return 0.0
+    low = 0.0
+    while low < high:
+        upper = min(low + step, high)
+        if not holds(upper):
+            while upper - low > tolerance:
+                middle = 0.5 * (low + upper)
+                low, upper = (middle, upper) if holds(middle) else (low, middle)
+            return low
+        low = upper
+    return high
 
 
 def step_push_bound_ns(robot_name: str, direction_deg: float, height: float, duration: float, gains=None) -> float:
@@ -126,10 +194,9 @@ def step_push_bound_ns(robot_name: str, direction_deg: float, height: float, dur
 def scenario_bounds(scenario) -> tuple[dict[str, float], str | None]:
     """The bounds [N s] for a one-push scenario's push on a named robot (its direction, height above
     the hip and duration): ``ankle_bound_ns`` and ``push_bound_ns``; for the stepping controller,
-    along the robot's axes, ``step_bound_ns`` and ``step_push_bound_ns`` with its gains too. With
-    them, why a bound is missing (None when none is): a user's own robot description, a push at a
-    body's point (no height above the hip) or not horizontal, a push off the axes or longer than the
-    step."""
+    ``step_bound_ns`` and ``step_push_bound_ns`` with its gains too. With them, why a bound is
+    missing (None when none is): a user's own robot description, a push at a body's point (no height
+    above the hip) or not horizontal, a push longer than the step."""
     push = scenario.pushes[0]
     force = np.asarray(push.force, float)
     if not isinstance(scenario.robot, str):
@@ -147,7 +214,7 @@ def scenario_bounds(scenario) -> tuple[dict[str, float], str | None]:
         out["step_bound_ns"] = step_bound_ns(scenario.robot, direction, scenario.stepping)
         out["step_push_bound_ns"] = step_push_bound_ns(scenario.robot, direction, push.height, push.duration,
                                                        scenario.stepping)
-    except ParameterError as error:  # off the axes, or a push longer than the step
+    except ParameterError as error:  # a push longer than the step
         return out, f"no one-step bound: {error}"
     if out["step_bound_ns"] < out["ankle_bound_ns"]:
         return out, "the one step from double support captures less than the feet do (the bound says not to step)"

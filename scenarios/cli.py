@@ -121,8 +121,10 @@ def _sweep(args) -> int:
         print(f"  {row.controller:20s} {row.robot:10s} {row.fault:10s} {row.direction_deg:6.1f} deg: robust maximum "
               f"{_number(row.robust_maximum_n, 'g')} N (first fall {_number(row.first_fall_n, 'g')} N), "
               f"{_number(row.of_bound, '.2f')} of the LIPM ankle bound {row.ankle_bound_ns:.1f} N s, "
-              f"{_number(row.of_push_bound, '.2f')} of the bound for the push as applied {row.push_bound_ns:.1f} N s; chattering "
-              f"up to {QUALITY_SHARE:.0%} of it {_number(row.chattering_max, '.3f')}")
+              f"{_number(row.of_push_bound, '.2f')} of the bound for the push as applied {row.push_bound_ns:.1f} N s"
+              + (f", {_number(row.of_step_bound, '.2f')} of the one-step bound {row.step_bound_ns:.1f} N s"
+                 if row.step_bound_ns is not None and not math.isnan(row.step_bound_ns) else "")
+              + f"; chattering up to {QUALITY_SHARE:.0%} of it {_number(row.chattering_max, '.3f')}")
     pictures = [polar_plot(summary, os.path.join(folder, "polar.png"))] + survival_maps(out, folder)
     pictures += [p for p in [fig41(summary, os.path.join(folder, "fig41.png"))] if p]
     print(f"  {os.path.join(folder, 'maxima.csv')}; pictures: {', '.join(os.path.basename(p) for p in pictures)}")

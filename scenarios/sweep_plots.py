@@ -1,6 +1,6 @@
 """The sweep's pictures (issue 11, item 4): a polar plot of the robust maximum impulse per push
 direction, one curve per controller, beside the linear inverted pendulum's ankle-strategy bound
-in that direction; a survival map (direction × force) per controller; the maxima table with the
+in that direction (and its one-step bound where the stepping controller ran); a survival map (direction × force) per controller; the maxima table with the
 bounds of :mod:`.bounds` beside (:func:`with_bounds`)."""
 
 from __future__ import annotations
@@ -13,7 +13,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .bounds import ankle_bound_ns, push_bound_ns  # noqa: E402
+from wbc.errors import ParameterError  # noqa: E402
+
+from .bounds import ankle_bound_ns, push_bound_ns, step_bound_ns, step_push_bound_ns  # noqa: E402
+from .sweep import CONTROLLERS  # noqa: E402
 
 OUTCOME_COLOURS = {"feet flat": 0, "feet rocked": 1, "stepped": 2, "fell": 3}
 
@@ -21,7 +24,9 @@ OUTCOME_COLOURS = {"feet flat": 0, "feet rocked": 1, "stepped": 2, "fell": 3}
 def with_bounds(maxima):
     """The maxima table with the impulses: the robust maximum's, the ankle bound's and their ratio
     (``of_bound``), the bound for the push as applied (:func:`push_bound_ns`) and that ratio
-    (``of_push_bound``)."""
+    (``of_push_bound``); for the stepping controller's rows the one-step bounds too
+    (``step_bound_ns``, ``step_push_bound_ns``, their ratios ``of_step_bound``, ``of_step_push_bound``;
+    empty for the other rows, and the second for a push longer than the step)."""
     out = maxima.copy()
     out["robust_impulse_ns"] = [None if m is None else m * d for m, d in zip(out["robust_maximum_n"], out["duration_s"])]
     out["ankle_bound_ns"] = [ankle_bound_ns(r, a) for r, a in zip(out["robot"], out["direction_deg"])]
@@ -29,12 +34,30 @@ def with_bounds(maxima):
     out["push_bound_ns"] = [push_bound_ns(r, a, h, d) for r, a, h, d in
                             zip(out["robot"], out["direction_deg"], out["height_m"], out["duration_s"])]
     out["of_push_bound"] = [None if i is None else i / b for i, b in zip(out["robust_impulse_ns"], out["push_bound_ns"])]
+    bounds = [_step_bounds(*row) for row in zip(out["controller"], out["robot"], out["direction_deg"],
+                                                  out["height_m"], out["duration_s"])]
+    out["step_bound_ns"] = [b[0] for b in bounds]
+    out["step_push_bound_ns"] = [b[1] for b in bounds]
+    for bound, ratio in (("step_bound_ns", "of_step_bound"), ("step_push_bound_ns", "of_step_push_bound")):
+        out[ratio] = [None if i is None or b is None else i / b for i, b in zip(out["robust_impulse_ns"], out[bound])]
     return out
+
+
+def _step_bounds(controller: str, robot: str, direction: float, height: float, duration: float) -> tuple:
+    """The one-step bounds of a stepping controller's row (None, None for the other controllers; the
+    second None for a push longer than the step)."""
+    if CONTROLLERS[controller].get("controller") != "stepping":
+        return None, None
+    try:
+        return step_bound_ns(robot, direction), step_push_bound_ns(robot, direction, height, duration)
+    except ParameterError:  # the push outlasts the step
+        return step_bound_ns(robot, direction), None
 
 
 def polar_plot(maxima, path: str) -> str:
     """Robust maximum impulse per direction, a curve per (controller, robot, fault, height,
-    duration), with each robot's ankle bound dashed."""
+    duration), with each robot's ankle bound dashed and, where the stepping controller ran, its
+    one-step bound dotted."""
     fig = plt.figure(figsize=(6.5, 6.5))
     ax = fig.add_subplot(projection="polar")
     group = ["controller", "robot", "fault", "height_m", "duration_s"]
@@ -48,6 +71,12 @@ def polar_plot(maxima, path: str) -> str:
         angles = np.radians(list(rows["direction_deg"]) + [rows["direction_deg"].iloc[0]])
         bound = list(rows["ankle_bound_ns"])
         ax.plot(angles, bound + bound[:1], "k--", lw=1.0, label=f"LIPM ankle bound ({robot})")
+        stepping = maxima[(maxima["robot"] == robot) & maxima["step_bound_ns"].notna()]
+        if len(stepping):
+            stepping = stepping.drop_duplicates("direction_deg").sort_values("direction_deg")
+            angles = np.radians(list(stepping["direction_deg"]) + [stepping["direction_deg"].iloc[0]])
+            bound = list(stepping["step_bound_ns"])
+            ax.plot(angles, bound + bound[:1], "k:", lw=1.2, label=f"LIPM one-step bound ({robot})")
     ax.set_theta_zero_location("N")  # forward up
     ax.set_title("robust maximum impulse [N s] per push direction (0° forward, 90° left)", fontsize=9)
     ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.1, -0.12))

@@ -186,10 +186,50 @@ def test_the_push_as_applied_lands_the_capture_point_on_the_new_edge_at_the_boun
         applied_push_factor(zc, zp, 0.0)
 
 
+def test_the_one_step_bound_off_the_axes_against_the_pendulum_integrated():
+    """Off the axes (a push 22.5° to the left of forward, the left foot stepping) the bound is where
+    no foothold in reach captures the pendulum any more: the linear inverted pendulum integrated
+    with its CoP at the right sole's point nearest the capture point each millisecond (shrunk by
+    the sole margin) ends the step inside the new support for some foothold on a 5 mm grid 3 %
+    under the bound (its capture point then 1.2 cm nearer), and for none 3 % over it. Mirrored to
+    the right, the same bound."""
+    import math
+
+    from scenarios.bounds import _shrunk_soles, _stance, step_bound_ns
+    from scenarios.controllers.stepping import SteppingGains
+    from wbc.balance import GRAVITY, polygon_margin, support_polygon
+
+    g = SteppingGains()
+    mass, com, _, _ = _stance("huron_bent")
+    soles = _shrunk_soles("huron_bent", g.sole_margin)
+    right_centre, right_polygon, corners, _ = soles["right"]
+    omega, angle = math.sqrt(GRAVITY / com[2]), math.radians(22.5)
+    push = np.array([math.cos(angle), math.sin(angle)])
+    bound = step_bound_ns("huron_bent", 22.5)
+    assert bound == pytest.approx(step_bound_ns("huron_bent", -22.5))
+    reach = g.planner
+    width = max(reach.min_width, soles["left"][0][1] - right_centre[1])
+
+    def best_margin(impulse):
+        c, v = com[:2].copy(), impulse / mass * push
+        for _ in range(round((g.lift_ramp + g.step_duration) / 1e-4)):
+            p = nearest_in_polygon(c + v / omega, right_polygon)
+            v = v + omega**2 * (c - p) * 1e-4
+            c = c + v * 1e-4
+        xi = c + v / omega
+        margins = [polygon_margin(xi, support_polygon(np.vstack([right_polygon, corners + right_centre + [dx, dy]])))
+                   for dx in np.arange(-reach.max_step, reach.max_step + 1e-9, 0.005)
+                   for dy in np.arange(width, reach.max_width + 1e-9, 0.005)]
+        return max(margins)
+
+    assert best_margin(0.97 * bound) > 0 > best_margin(1.03 * bound)
+
+
 def test_the_one_step_bounds_of_the_stepping_controller():
-    """step_bound_ns is capturable_impulse at the planner's reach and timing from the nominal stance:
-    forward from the stance toe to the new sole's toe max_step ahead, backward heel to heel, to the
-    left from the right sole's inner edge to the left sole's outer edge max_width from it."""
+    """step_bound_ns along the robot's axes is capturable_impulse at the planner's reach and timing
+    from the nominal stance: forward from the stance toe to the new sole's toe max_step ahead,
+    backward heel to heel, to the left from the right sole's inner edge to the left sole's outer
+    edge max_width from it."""
     from dataclasses import replace
 
     import robots
@@ -227,11 +267,9 @@ def test_the_one_step_bounds_of_the_stepping_controller():
     assert "not to step" in missing  # sideways the step captures less than the feet
     diagonal = get("step-forward-150N")
     diagonal = replace(diagonal, pushes=(replace(diagonal.pushes[0], force=(100.0, 100.0, 0.0)),))
-    bounds, missing = scenario_bounds(diagonal)
-    assert "step_bound_ns" not in bounds and "axes" in missing
+    bounds, _ = scenario_bounds(diagonal)
+    assert bounds["step_bound_ns"] == pytest.approx(step_bound_ns("huron_bent", 45.0))
     lifting = replace(diagonal, pushes=(replace(diagonal.pushes[0], force=(100.0, 0.0, 50.0)),))
     assert scenario_bounds(lifting) == ({}, "no bounds for a push that is not horizontal")
-    with pytest.raises(ParameterError, match="axes"):
-        step_bound_ns("huron_bent", 45.0)
     with pytest.raises(ParameterError, match="outlasts"):
         step_push_bound_ns("huron_bent", 0.0, 0.1, 0.5)

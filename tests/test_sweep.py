@@ -95,7 +95,7 @@ def test_the_cli_sweeps_resumes_and_names_a_bad_controller(tmp_path, capsys):
 
 def test_the_ankle_bound_and_the_pictures(tmp_path):
     from scenarios.sweep import maxima
-    from scenarios.bounds import ankle_bound_ns, push_bound_ns
+    from scenarios.bounds import ankle_bound_ns, push_bound_ns, step_bound_ns, step_push_bound_ns
     from scenarios.sweep_plots import fig41, polar_plot, survival_maps, with_bounds
     from wbc.balance import distance_to_edge
 
@@ -122,6 +122,13 @@ def test_the_ankle_bound_and_the_pictures(tmp_path):
     assert all((tmp_path / p.split("/")[-1]).stat().st_size > 1000 for p in paths) and len(paths) == 3
     assert fig41(summary[summary["direction_deg"] != 0.0], str(tmp_path / "none.png")) is None
     assert summary["chattering_max"].isna().all()  # the fake rows have no chattering index
+    assert summary["step_bound_ns"].isna().all() and summary["of_step_bound"].isna().all()  # not stepping
+    stepping = with_bounds(maxima(table).assign(controller="stepping", robot="huron_bent"))
+    assert stepping["step_bound_ns"].iloc[0] == pytest.approx(step_bound_ns("huron_bent", 0.0))
+    assert stepping["of_step_push_bound"].iloc[0] == pytest.approx(8.0 / step_push_bound_ns("huron_bent", 0.0, 0.1, 0.1))
+    longer = with_bounds(maxima(table).assign(controller="stepping", robot="huron_bent", duration_s=0.5))
+    assert longer["step_push_bound_ns"].isna().all() and longer["step_bound_ns"].notna().all()  # outlasts the step
+    assert polar_plot(stepping, str(tmp_path / "stepping.png")).endswith("stepping.png")
 
 
 def test_the_push_bound_is_where_the_pendulum_with_the_push_moment_stops_being_captured():
