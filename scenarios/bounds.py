@@ -3,8 +3,8 @@
 Standing, the ankle strategy (issue 11): :func:`ankle_bound_ns`, m ω d with the push an impulse on
 the CoM, and :func:`push_bound_ns`, the same pendulum given the push as it is applied (its height
 and duration). Stepping, one step (issue 10): :func:`step_bound_ns`, the pendulum's capture point
-under the stepping controller's timing, reach and CoP in any horizontal direction, and :func:`step_push_bound_ns`, the same for the
-push as applied. Each from the robot's nominal stance; the push as applied scales the impulse
+under the stepping controller's timing, reach and CoP in any horizontal direction, and
+:func:`step_push_bound_ns`, the same for the push as applied. Each from the robot's nominal stance; the push as applied scales the impulse
 bounds by :func:`wbc.balance.applied_push_factor`.
 """
 
@@ -45,13 +45,6 @@ def _stance(robot_name: str) -> tuple[float, np.ndarray, np.ndarray, float]:
     return robot.mass, state.com.copy(), support_polygon(robot.sole_corners(q)[:, :2]), float(q[2] + hip_height(robot))
 
 
-def _soles(robot_name: str) -> dict:
-    """Each sole's frame origin (world) and rectangle in the robot's nominal stance."""
-    robot, state = _nominal(robot_name)
-    return {side: (state.frame_placement(robot.frame_id(foot.sole_frame)).translation.copy(), foot.sole)
-            for side, foot in robot.feet.items()}
-
-
 def ankle_bound_ns(robot_name: str, direction_deg: float) -> float:
     """m ω d [N s]: the largest impulse the linear inverted pendulum absorbs with its CoP at the
     support's edge, d the distance from the CoM's ground point to that edge along the push, in the
@@ -81,8 +74,11 @@ def step_bound_ns(robot_name: str, direction_deg: float, gains=None) -> float:
     while ξ runs away from it, so ξ(T) = p + (ξ₀ − p) e^{ωT} (Eq. 61's capture point); the step
     captures if some foothold within the planner's reach (``max_step`` along the stance sole's
     heading, ``max_width`` across, at least the present stance width, the legs never crossing) puts
-    ξ(T) inside the new support polygon, both soles shrunk by ``sole_margin``. The swing foot is the
-    planner's: the one on the push's side, or for a push along x either (the larger bound). Along
+    ξ(T) inside the new support polygon, both soles shrunk by ``sole_margin`` (the best foothold,
+    not the planner's ``planner`` and ``capture_margin``: a bound). The swing foot is the planner's
+    (:meth:`~scenarios.controllers.step_planner.StepPlanner.plan`, its 2 cm/s floor left out: the
+    push is an impulse): the one on the push's side, or for a push along x either (the larger
+    bound). Along
     the robot's axes this is :func:`wbc.balance.capturable_impulse` with the CoP on the stance
     sole's edge and ξ(T) on the new sole's far edge. Off them the lateral reach binds: the CoM,
     between the feet, runs sideways off the stance sole while the swing lasts (bent-knee HURON:
@@ -103,12 +99,12 @@ def step_bound_ns(robot_name: str, direction_deg: float, gains=None) -> float:
     best = 0.0
     for swing in _swing_feet(push, g.planner):
         stance = next(side for side in soles if side != swing)
-        captures = _one_step_capture(soles, swing, stance, g.planner)
+        support = _one_step_support(soles, swing, stance, g.planner)
 
         def captured(impulse: float) -> bool:
             xi0 = com[:2] + impulse / (mass * omega) * push
             p = nearest_in_polygon(xi0, soles[stance][1])
-            return captures(p + (xi0 - p) * growth)
+            return polygon_margin(p + (xi0 - p) * growth, support) >= 0
 
         best = max(best, _first_failure(captured, 10.0 * mass * omega))  # 10 m of capture point: beyond any reach
     return best
@@ -139,24 +135,21 @@ def _shrunk_soles(robot_name: str, margin: float) -> dict:
     return out
 
 
-def _one_step_capture(soles: dict, swing: str, stance: str, planner):
-    """Whether a point (x y) is inside the support after the best step of ``swing`` (the new sole's
-    centre at the point, clipped to the planner's reach from the stance sole's centre, as
-    :meth:`~scenarios.controllers.step_planner.StepPlanner.foothold` clips it)."""
+def _one_step_support(soles: dict, swing: str, stance: str, planner) -> np.ndarray:
+    """Where one step of ``swing`` can put the support: the convex hull (x y) of the stance sole and
+    the swing sole swept over the planner's reach (its centre within ``max_step`` along the stance
+    sole's heading, and across it between the present width, at least ``min_width``, and
+    ``max_width`` on its own side: the legs never cross). A point is inside the support after some
+    step if and only if it is inside this hull (a point of it is a convex combination of a stance
+    point and a swing sole point at one foothold)."""
     centre, polygon, _, heading = soles[stance]
-    swing_centre, _, swing_corners, _ = soles[swing]
-    lateral_axis = np.array([-heading[1], heading[0]])
-    side = 1.0 if float((swing_centre - centre) @ lateral_axis) > 0 else -1.0
-    width = max(planner.min_width, side * float((swing_centre - centre) @ lateral_axis))
-
-    def captures(point: np.ndarray) -> bool:
-        offset = point - centre
-        forward = min(max(float(offset @ heading), -planner.max_step), planner.max_step)
-        across = side * min(max(side * float(offset @ lateral_axis), width), max(width, planner.max_width))
-        new = centre + forward * heading + across * lateral_axis
-        return polygon_margin(point, support_polygon(np.vstack([polygon, swing_corners + new]))) >= 0
-
-    return captures
+    swing_centre, _, corners, _ = soles[swing]
+    across = np.array([-heading[1], heading[0]])
+    side = 1.0 if float((swing_centre - centre) @ across) > 0 else -1.0
+    width = max(planner.min_width, side * float((swing_centre - centre) @ across))
+    reach = [centre + forward * heading + side * lateral * across
+             for forward in (-planner.max_step, planner.max_step) for lateral in (width, max(width, planner.max_width))]
+    return support_polygon(np.vstack([polygon] + [corners + foothold for foothold in reach]))
 
 
 def _first_failure(holds, high: float, step: float = 0.05, tolerance: float = 1e-9) -> float:
@@ -180,7 +173,9 @@ def step_push_bound_ns(robot_name: str, direction_deg: float, height: float, dur
     """:func:`step_bound_ns` for the push as applied, ``height`` above the hip-pitch axis for
     ``duration`` [s]: times :func:`wbc.balance.applied_push_factor`, the pendulum's capture point
     at touchdown with the push's moment and its duration, the CoP at the stance edge from the push's
-    start (the step landing after the push has ended)."""
+    start (the step landing after the push has ended). Along the robot's axes exact for the pendulum;
+    off them an approximation, since the factor is derived with the CoP fixed while the push acts,
+    and the stance sole's point nearest the capture point moves then."""
     from .controllers.stepping import SteppingGains
 
     g = gains or SteppingGains()
@@ -217,5 +212,6 @@ def scenario_bounds(scenario) -> tuple[dict[str, float], str | None]:
     except ParameterError as error:  # a push longer than the step
         return out, f"no one-step bound: {error}"
     if out["step_bound_ns"] < out["ankle_bound_ns"]:
-        return out, "the one step from double support captures less than the feet do (the bound says not to step)"
+        return out, ("the pendulum's one step from double support captures less than its feet do "
+                     "(it would stand; off the robot's axes the controller may step, and more than once)")
     return out, None

@@ -123,7 +123,7 @@ def _sweep(args) -> int:
               f"{_number(row.of_bound, '.2f')} of the LIPM ankle bound {row.ankle_bound_ns:.1f} N s, "
               f"{_number(row.of_push_bound, '.2f')} of the bound for the push as applied {row.push_bound_ns:.1f} N s"
               + (f", {_number(row.of_step_bound, '.2f')} of the one-step bound {row.step_bound_ns:.1f} N s"
-                 if row.step_bound_ns is not None and not math.isnan(row.step_bound_ns) else "")
+                 if _number(row.step_bound_ns, 'g') != "n/a" else "")
               + f"; chattering up to {QUALITY_SHARE:.0%} of it {_number(row.chattering_max, '.3f')}")
     pictures = [polar_plot(summary, os.path.join(folder, "polar.png"))] + survival_maps(out, folder)
     pictures += [p for p in [fig41(summary, os.path.join(folder, "fig41.png"))] if p]
@@ -388,7 +388,8 @@ def _with_standing(scenario, **changes):
 
 
 def _number(value, spec: str) -> str:
-    return "n/a" if value is None else format(value, spec)
+    """A figure, or "n/a" for a missing one (None, or NaN where pandas holds a column of floats)."""
+    return "n/a" if value is None or value != value else format(value, spec)
 
 
 def _writable_folder(path: str, option: str) -> None:

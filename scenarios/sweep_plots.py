@@ -1,6 +1,6 @@
 """The sweep's pictures (issue 11, item 4): a polar plot of the robust maximum impulse per push
 direction, one curve per controller, beside the linear inverted pendulum's ankle-strategy bound
-in that direction (and its one-step bound where the stepping controller ran); a survival map (direction × force) per controller; the maxima table with the
+in that direction (its one-step bound too where the stepping controller ran); a survival map (direction × force) per controller; the maxima table with the
 bounds of :mod:`.bounds` beside (:func:`with_bounds`)."""
 
 from __future__ import annotations
@@ -46,12 +46,13 @@ def with_bounds(maxima):
 def _step_bounds(controller: str, robot: str, direction: float, height: float, duration: float) -> tuple:
     """The one-step bounds of a stepping controller's row (None, None for the other controllers; the
     second None for a push longer than the step)."""
-    if CONTROLLERS[controller].get("controller") != "stepping":
+    if CONTROLLERS.get(controller, {}).get("controller") != "stepping":
         return None, None
+    bound = step_bound_ns(robot, direction)
     try:
-        return step_bound_ns(robot, direction), step_push_bound_ns(robot, direction, height, duration)
+        return bound, step_push_bound_ns(robot, direction, height, duration)
     except ParameterError:  # the push outlasts the step
-        return step_bound_ns(robot, direction), None
+        return bound, None
 
 
 def polar_plot(maxima, path: str) -> str:
@@ -70,18 +71,17 @@ def polar_plot(maxima, path: str) -> str:
         rows = rows.drop_duplicates("direction_deg").sort_values("direction_deg")
         angles = np.radians(list(rows["direction_deg"]) + [rows["direction_deg"].iloc[0]])
         bound = list(rows["ankle_bound_ns"])
-        ax.plot(angles, bound + bound[:1], "k--", lw=1.0, label=f"LIPM ankle bound ({robot})")
+        ax.plot(angles, bound + bound[:1], "k--", lw=1.0, label=f"LIPM ankle bound, impulse on the CoM ({robot})")
         stepping = maxima[(maxima["robot"] == robot) & maxima["step_bound_ns"].notna()]
         if len(stepping):
             stepping = stepping.drop_duplicates("direction_deg").sort_values("direction_deg")
             angles = np.radians(list(stepping["direction_deg"]) + [stepping["direction_deg"].iloc[0]])
             bound = list(stepping["step_bound_ns"])
-            ax.plot(angles, bound + bound[:1], "k:", lw=1.2, label=f"LIPM one-step bound ({robot})")
+            ax.plot(angles, bound + bound[:1], "k:", lw=1.2, label=f"LIPM one-step bound, impulse on the CoM ({robot})")
     ax.set_theta_zero_location("N")  # forward up
     ax.set_title("robust maximum impulse [N s] per push direction (0° forward, 90° left)", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.1, -0.12))
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(-0.1, -0.06))
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
 

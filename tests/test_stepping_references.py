@@ -186,40 +186,55 @@ def test_the_push_as_applied_lands_the_capture_point_on_the_new_edge_at_the_boun
         applied_push_factor(zc, zp, 0.0)
 
 
-def test_the_one_step_bound_off_the_axes_against_the_pendulum_integrated():
-    """Off the axes (a push 22.5° to the left of forward, the left foot stepping) the bound is where
-    no foothold in reach captures the pendulum any more: the linear inverted pendulum integrated
-    with its CoP at the right sole's point nearest the capture point each millisecond (shrunk by
-    the sole margin) ends the step inside the new support for some foothold on a 5 mm grid 3 %
-    under the bound (its capture point then 1.2 cm nearer), and for none 3 % over it. Mirrored to
-    the right, the same bound."""
+@pytest.mark.parametrize("direction", [5.0, 22.5, 45.0, 157.5])
+def test_the_one_step_bound_off_the_axes_against_the_pendulum_integrated(direction):
+    """Off the axes the bound is where no foothold in reach captures the pendulum any more: the
+    linear inverted pendulum integrated (steps of 0.1 ms) with its CoP at the stance sole's point
+    nearest the capture point, the soles built here from the robot's sole rectangles, ends the step
+    inside the support of both soles for some foothold on a 5 mm grid of the reach 3 % under the
+    bound (its capture point then some 1.2 cm nearer), and for none 3 % over it. The foot on the
+    push's side steps, or either for a push within 5.7° of x. Mirrored, the same bound."""
     import math
 
-    from scenarios.bounds import _shrunk_soles, _stance, step_bound_ns
+    import robots
+    from robots.description import SoleRectangle
+    from scenarios.bounds import _stance, step_bound_ns
     from scenarios.controllers.stepping import SteppingGains
+    from wbc import ModelState
     from wbc.balance import GRAVITY, polygon_margin, support_polygon
 
-    g = SteppingGains()
+    g, reach = SteppingGains(), SteppingGains().planner
     mass, com, _, _ = _stance("huron_bent")
-    soles = _shrunk_soles("huron_bent", g.sole_margin)
-    right_centre, right_polygon, corners, _ = soles["right"]
-    omega, angle = math.sqrt(GRAVITY / com[2]), math.radians(22.5)
+    robot = robots.load("huron_bent")
+    state = ModelState(robot).update(robot.nominal_configuration(), np.zeros(robot.nv))
+    soles = {}
+    for side in ("left", "right"):
+        sole, frame = robot.foot(side).sole, robot.foot(side).sole_frame
+        shrunk = SoleRectangle(sole.front - g.sole_margin, sole.back - g.sole_margin, sole.half_width - g.sole_margin)
+        origin = state.frame_placement(robot.frame_id(frame)).translation[:2]  # the nominal soles face x, flat
+        soles[side] = (origin + [(sole.front - sole.back) / 2, 0.0], support_polygon(shrunk.corners()[:, :2] + origin))
+    width = max(reach.min_width, soles["left"][0][1] - soles["right"][0][1])
+    omega, angle = math.sqrt(GRAVITY / com[2]), math.radians(direction)
     push = np.array([math.cos(angle), math.sin(angle)])
-    bound = step_bound_ns("huron_bent", 22.5)
-    assert bound == pytest.approx(step_bound_ns("huron_bent", -22.5))
-    reach = g.planner
-    width = max(reach.min_width, soles["left"][0][1] - right_centre[1])
+    feet = ["left", "right"] if abs(push[1]) <= reach.lateral_threshold * abs(push[0]) else ["left" if push[1] > 0 else "right"]
+    bound = step_bound_ns("huron_bent", direction)
+    assert bound == pytest.approx(step_bound_ns("huron_bent", -direction))
 
     def best_margin(impulse):
-        c, v = com[:2].copy(), impulse / mass * push
-        for _ in range(round((g.lift_ramp + g.step_duration) / 1e-4)):
-            p = nearest_in_polygon(c + v / omega, right_polygon)
-            v = v + omega**2 * (c - p) * 1e-4
-            c = c + v * 1e-4
-        xi = c + v / omega
-        margins = [polygon_margin(xi, support_polygon(np.vstack([right_polygon, corners + right_centre + [dx, dy]])))
-                   for dx in np.arange(-reach.max_step, reach.max_step + 1e-9, 0.005)
-                   for dy in np.arange(width, reach.max_width + 1e-9, 0.005)]
+        margins = []
+        for swing in feet:
+            stance = "right" if swing == "left" else "left"
+            (centre, stance_polygon), (swing_centre, swing_polygon) = soles[stance], soles[swing]
+            c, v = com[:2].copy(), impulse / mass * push
+            for _ in range(round((g.lift_ramp + g.step_duration) / 1e-4)):
+                p = nearest_in_polygon(c + v / omega, stance_polygon)
+                v = v + omega**2 * (c - p) * 1e-4
+                c = c + v * 1e-4
+            xi, sign = c + v / omega, 1.0 if swing == "left" else -1.0
+            margins += [polygon_margin(xi, support_polygon(np.vstack([stance_polygon, swing_polygon - swing_centre
+                                                                      + centre + [dx, sign * dy]])))
+                        for dx in np.arange(-reach.max_step, reach.max_step + 1e-9, 0.005)
+                        for dy in np.arange(width, reach.max_width + 1e-9, 0.005)]
         return max(margins)
 
     assert best_margin(0.97 * bound) > 0 > best_margin(1.03 * bound)
@@ -264,7 +279,7 @@ def test_the_one_step_bounds_of_the_stepping_controller():
     standing, missing = scenario_bounds(replace(get("step-backward-100N"), controller="momentum"))
     assert "step_bound_ns" not in standing and standing["ankle_bound_ns"] > 0 and missing is None
     _, missing = scenario_bounds(get("step-left-125N"))
-    assert "not to step" in missing  # sideways the step captures less than the feet
+    assert "it would stand" in missing  # sideways the step captures less than the feet
     diagonal = get("step-forward-150N")
     diagonal = replace(diagonal, pushes=(replace(diagonal.pushes[0], force=(100.0, 100.0, 0.0)),))
     bounds, _ = scenario_bounds(diagonal)
