@@ -4,8 +4,8 @@ Standing, the ankle strategy (issue 11): :func:`ankle_bound_ns`, m ω d with the
 the CoM, and :func:`push_bound_ns`, the same pendulum given the push as it is applied (its height
 and duration). Stepping, one step (issue 10): :func:`step_bound_ns`, the pendulum's capture point
 under the stepping controller's timing, reach and CoP in any horizontal direction, and
-:func:`step_push_bound_ns`, the same for the push as applied. Each from the robot's nominal stance; the push as applied scales the impulse
-bounds by :func:`wbc.balance.applied_push_factor`.
+:func:`step_push_bound_ns`, the same for the push as applied. Each from the robot's nominal
+stance; the push as applied scales the impulse bounds by :func:`wbc.balance.applied_push_factor`.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import math
 import numpy as np
 
 import robots
-from wbc import ModelState
 from robots.description import SoleRectangle
+from wbc import ModelState
 from wbc.balance import (GRAVITY, applied_push_factor, distance_to_edge, nearest_in_polygon, polygon_margin,
                          support_polygon)
 from wbc.errors import ParameterError
@@ -74,16 +74,15 @@ def step_bound_ns(robot_name: str, direction_deg: float, gains=None) -> float:
     while ξ runs away from it, so ξ(T) = p + (ξ₀ − p) e^{ωT} (Eq. 61's capture point); the step
     captures if some foothold within the planner's reach (``max_step`` along the stance sole's
     heading, ``max_width`` across, at least the present stance width, the legs never crossing) puts
-    ξ(T) inside the new support polygon, both soles shrunk by ``sole_margin`` (the best foothold,
-    not the planner's ``planner`` and ``capture_margin``: a bound). The swing foot is the planner's
-    (:meth:`~scenarios.controllers.step_planner.StepPlanner.plan`, its 2 cm/s floor left out: the
-    push is an impulse): the one on the push's side, or for a push along x either (the larger
-    bound). Along
-    the robot's axes this is :func:`wbc.balance.capturable_impulse` with the CoP on the stance
-    sole's edge and ξ(T) on the new sole's far edge. Off them the lateral reach binds: the CoM,
-    between the feet, runs sideways off the stance sole while the swing lasts (bent-knee HURON:
-    36.1 N s forward, 16.0 N s at 22.5° from it). To a side the CoM starts beyond the stance sole's
-    inner edge, so one step from double support captures less than the ankle bound of both feet
+    ξ(T) inside the new support polygon, both soles shrunk by ``sole_margin``: the best foothold, not
+    the one the planner's ``planner`` and ``capture_margin`` choose, as a bound should. The swing
+    foot is the planner's (:meth:`~scenarios.controllers.step_planner.StepPlanner.plan`, its 2 cm/s
+    floor left out: the push is an impulse): the one on the push's side, or for a push along x
+    either (the larger bound). Along the robot's axes this is :func:`wbc.balance.capturable_impulse`
+    with the CoP on the stance sole's edge and ξ(T) on the new sole's far edge. Off them the lateral
+    reach binds: the CoM, between the feet, runs sideways off the stance sole while the swing lasts
+    (bent-knee HURON: 36.1 N s forward, 16.0 N s at 22.5° from it). To a side the CoM starts beyond
+    the stance sole's inner edge, so one step from double support captures less than the ankle bound of both feet
     (bent-knee HURON 6.1 against 17.8 N s): the bound says not to step, as the planner decides
     (:meth:`~scenarios.controllers.step_planner.StepPlanner.worth_stepping`). ``gains``:
     :class:`~scenarios.controllers.stepping.SteppingGains` (its defaults when None)."""
