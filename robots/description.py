@@ -37,6 +37,15 @@ class SoleRectangle:
         if min(self.front + self.back, self.half_width) <= 0.0:
             raise RobotDescriptionError(f"sole rectangle has no area: {self}")
 
+    @property
+    def centre(self) -> np.ndarray:
+        """The rectangle's centre in the sole frame (3,)."""
+        return np.array([(self.front - self.back) / 2, 0.0, 0.0])
+
+    def shrunk(self, margin: float) -> "SoleRectangle":
+        """The rectangle with every edge moved ``margin`` [m] inwards."""
+        return SoleRectangle(self.front - margin, self.back - margin, self.half_width - margin)
+
     def corners(self) -> np.ndarray:
         """The four corners (front-left, front-right, back-right, back-left), 4 x 3."""
         f, b, w = self.front, -self.back, self.half_width

@@ -16,7 +16,6 @@ import math
 import numpy as np
 
 import robots
-from robots.description import SoleRectangle
 from wbc import ModelState
 from wbc.balance import (GRAVITY, applied_push_factor, distance_to_edge, nearest_in_polygon, polygon_margin,
                          support_polygon)
@@ -125,10 +124,8 @@ def _shrunk_soles(robot_name: str, margin: float) -> dict:
     out = {}
     for side, foot in robot.feet.items():
         placement = state.frame_placement(robot.frame_id(foot.sole_frame))
-        sole = foot.sole
-        shrunk = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
-        corners = shrunk.corners() @ placement.rotation.T + placement.translation
-        centre = placement.translation + placement.rotation @ np.array([(sole.front - sole.back) / 2, 0.0, 0.0])
+        corners = foot.sole.shrunk(margin).corners() @ placement.rotation.T + placement.translation
+        centre = placement.translation + placement.rotation @ foot.sole.centre
         heading = placement.rotation[:2, 0] / np.linalg.norm(placement.rotation[:2, 0])
         out[side] = (centre[:2], support_polygon(corners), corners[:, :2] - centre[:2], heading)
     return out

@@ -16,7 +16,6 @@ import numpy as np
 import pinocchio as pin
 
 from robots import Robot
-from robots.description import SoleRectangle
 from wbc.errors import ParameterError
 from wbc.expression import RowBlock
 from wbc.feedback import FeedbackLaw
@@ -119,7 +118,7 @@ class PlanarContact(_ContactBase):
             raise ParameterError(f"contact {self.name!r}: sole margin {margin} m must be >= 0 and leave a sole")
         self.side = side
         self.margin = float(margin)
-        self.sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
+        self.sole = sole.shrunk(margin)
         self.corners = self.sole.corners()
         self.point_names = robot.corner_frames(side)
         self.component_names = tuple(f"p{i}.f{a}" for i in range(4) for a in "xyz")

@@ -51,7 +51,7 @@ def cone_rows(sole: SoleRectangle, mu: float) -> tuple[np.ndarray, list[str]]:
             names.append(f"tz>=min{a}{b}")
             rows.append([s1 * Y, s2 * X, -mu * (X + Y), s1 * mu, s2 * mu, 1.0])
             names.append(f"tz<=max{a}{b}")
-    centre = np.array([(sole.front - sole.back) / 2.0, 0.0, 0.0])
+    centre = sole.centre
     to_centre = np.eye(6)  # τ_centre = τ_origin − c × f
     to_centre[3:, :3] = -_skew(centre)
     return np.array(rows, float) @ to_centre, names
@@ -92,7 +92,7 @@ def corner_distribution(sole: SoleRectangle, wrench: np.ndarray) -> np.ndarray:
     variable is the wrench).
     """
     X, Y = (sole.front + sole.back) / 2.0, sole.half_width
-    centre = np.array([(sole.front - sole.back) / 2.0, 0.0, 0.0])
+    centre = sole.centre
     f = np.asarray(wrench[:3], float)
     tau = np.asarray(wrench[3:], float) - np.cross(centre, f)
     out = np.zeros((4, 3))

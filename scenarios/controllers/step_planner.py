@@ -31,7 +31,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.description import SoleRectangle
 from wbc.balance import (GRAVITY, capture_point, damped_momentum_cop, nearest_in_polygon, polygon_centroid,
                          polygon_margin, support_polygon)
 from wbc.errors import ParameterError
@@ -113,8 +112,7 @@ class StepPlanner:
             raise ParameterError(f"the planner needs horizon > 0 and cop_margin >= 0, got {horizon}, {cop_margin}")
         self.robot, self.gains, self.horizon, self.cop_margin = robot, gains, float(horizon), float(cop_margin)
         self.sole_frames = {side: robot.frame_id(foot.sole_frame) for side, foot in robot.feet.items()}
-        self.centre_offset = {side: np.array([(foot.sole.front - foot.sole.back) / 2, 0.0, 0.0])
-                              for side, foot in robot.feet.items()}
+        self.centre_offset = {side: foot.sole.centre for side, foot in robot.feet.items()}
         self._sole_corners: dict[tuple[str, float], np.ndarray] = {}
         self._cops: tuple = ()  # (state, step, cops): the CoPs computed once per state update
         self._polygons_at: tuple = ()  # (state, step) the polygons below were computed at
@@ -156,9 +154,7 @@ class StepPlanner:
         key = (side, margin)
         corners = self._sole_corners.get(key)
         if corners is None:
-            sole = self.robot.foot(side).sole
-            sole = SoleRectangle(sole.front - margin, sole.back - margin, sole.half_width - margin)
-            corners = self._sole_corners[key] = sole.corners()
+            corners = self._sole_corners[key] = self.robot.foot(side).sole.shrunk(margin).corners()
         return corners
 
     def support_middle(self, state: ModelState) -> np.ndarray:

@@ -4,7 +4,7 @@ references, and the QP of Eq. 65–71 over contacts that come and go.
 Status (robust maxima on a 2 N grid from 40 N, 3 s after the push, 2026-12-22; the README's
 stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 224 N
 forward stands (standing alone, Table 3, falls at 136 N; the issue asks for 225 N) and up to 108 N
-backward (77 N); on Talos legs up to 230 N forward (160 N). What stops HURON: in single support the
+backward (77 N); on Talos legs up to 234 N forward (160 N). What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
@@ -139,9 +139,9 @@ class SteppingGains:
     the QP counted its force (bent-knee HURON, 225 N forward: half a second, 40°, and a fall
     sideways). Measured on 2026-12-22 after the push-timing fix (robust maxima on a 2 N grid from
     40 N, 3 s after the push, the planner's reach then 0.45 m; Eq. 65's beside): bent-knee HURON
-    forward 206 N (192 N), backward 108 N (100 N), Talos legs forward 230 N (230 N). Before that fix and the controller's two of
-    that day, on a 6.25 N grid from 125 N, it had given 189.5 N forward against Eq. 65's 212.5 N
-    (and 221.25 N on the grid from 40 N). The hold's pull on a sole tipping on its edge can leave
+    forward 206 N (192 N), backward 108 N (100 N), Talos legs forward 230 N (230 N). Before that
+    fix and the controller's two of that day, on a 6.25 N grid from 125 N, it had given 189.5 N
+    forward against Eq. 65's 212.5 N (and 221.25 N on the grid from 40 N). The hold's pull on a sole tipping on its edge can leave
     the QP infeasible (at 193.75 N then, 64 control steps held the last torques and the trailing
     foot kicked up 18 cm); 20 or 40 did worse forward then (191.5, 212.5 N on that grid).
     ``solver``: ``"weighted"`` (Eq. 65's one weighted QP) or ``"hqp"`` (the linear momentum and
