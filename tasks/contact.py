@@ -159,6 +159,8 @@ class RigidContact(Constraint):
     the ground, which can leave the QP infeasible.
     """
 
+    contact_motion = True
+
     def __init__(self, contact: Contact, components: tuple[str, ...]) -> None:
         self.contact = contact
         self.name = f"contact:{contact.name}"

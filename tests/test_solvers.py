@@ -288,9 +288,41 @@ def test_relaxed_fallback_holds_the_previous_solution_when_the_equalities_confli
     assert "so did its relaxation" in caplog.text and "holding the previous solution" in caplog.text
 
 
-def test_only_the_qp_solvers_relax():
-    with pytest.raises(ParameterError, match="relax"):
-        NullspaceSolver(on_failure="relax")
+def test_the_contact_motion_rows_are_the_rigid_contacts(huron_bent):
+    stack, state, _ = standing_stack(huron_bent)
+    problem = stack.build(state)
+    mask = problem.contact_motion_rows()
+    names = problem.equalities.names
+    assert mask.sum() == 12 and all(names[i].startswith("contact:") == mask[i] for i in range(problem.n_eq))
+
+
+@pytest.mark.parametrize("solver_class", [WeightedQP, HierarchicalQP])
+def test_released_fallback_keeps_the_forces_physical_and_gives_up_the_soles_motion(huron_bent, caplog, solver_class):
+    """The joints held still and 0.5 N m motors: on soles that may not move, the motors cannot carry
+    the weight. Released, the step keeps the torque limits, the wrench cones and the equations of
+    motion and gives up only the soles' motion: the robot drops, nearly as one rigid body; relaxed,
+    it keeps the soles and asks the motors for more than they have."""
+    stack, state, _ = standing_stack(huron_bent)
+    _hold_posture_with_weak_motors(stack, huron_bent, state)
+    problem = stack.build(state)
+    with caplog.at_level("WARNING", logger="wbc.solvers"):
+        released = solver_class(on_failure="release").solve(problem)
+    assert not released.ok and released.relaxed and isinstance(released.error, InfeasibleError)
+    assert "contacts released (contact:" in caplog.text
+    given = problem.violations(released.x, 1e-6)
+    assert given and all(name.startswith("contact:") for name, _ in given)
+    assert np.abs(released.tau).max() <= 0.5 + 1e-6
+    assert released.normal_force("left") > 0 and released.normal_force("right") > 0
+    assert released.qdd[2] < -0.5 * 9.81  # the base (and with it the soles) accelerating down
+    relaxed = WeightedQP(on_failure="relax").solve(problem)
+    assert any(name.startswith("torque_limits") for name, _ in problem.violations(relaxed.x, 1e-6))
+    assert not any(name.startswith("contact:") for name, _ in problem.violations(relaxed.x, 1e-6))
+
+
+@pytest.mark.parametrize("policy", ["relax", "release"])
+def test_only_the_qp_solvers_relax(policy):
+    with pytest.raises(ParameterError, match=policy):
+        NullspaceSolver(on_failure=policy)
 
 
 @pytest.mark.parametrize("backend", ["daqp", "proxqp"])

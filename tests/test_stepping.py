@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import robots
+from scenarios.controllers import StandingGains
 from scenarios.controllers.step_planner import PlannerGains, StepPlanner
 from scenarios.controllers.stepping import SteppingGains, SteppingStack
 from scenarios.controllers.swing_ik import SwingLegIK
@@ -243,6 +244,16 @@ def test_the_swing_ik_reaches_its_target_from_the_measured_base(name):
 def test_swing_modes_are_checked():
     with pytest.raises(ParameterError, match="swing"):
         SteppingGains(swing="teleport")
+
+
+def test_failure_policies_are_checked_and_reach_the_qps(huron_bent):
+    with pytest.raises(ParameterError, match="on_failure"):
+        SteppingGains(on_failure="pray")
+    with pytest.raises(ParameterError, match="on_failure"):
+        StandingGains(on_failure="pray")
+    gains = SteppingGains()
+    assert gains.on_failure == "release" and gains.standing.on_failure == "release"
+    assert SteppingStack(huron_bent, SteppingGains(on_failure="previous"), 0.9).qp.on_failure == "previous"
 
 
 def test_the_stepping_contacts_hold_the_soles_unless_told_not_to(huron_bent):

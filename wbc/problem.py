@@ -118,6 +118,15 @@ class Problem:
     def n(self) -> int:
         return self.layout.size
 
+    def contact_motion_rows(self) -> np.ndarray:
+        """A mask over ``equalities``: the rows of the terms with ``contact_motion`` (the rigid
+        contacts' J_c q̈ + J̇_c q̇ rows), the rest being the equations of motion and other hard
+        equalities."""
+        mask = np.zeros(self.n_eq, bool)
+        for term, rows in self.equalities.owners:
+            mask[rows] = term.contact_motion
+        return mask
+
     def stacked(self) -> tuple[Rows, Rows]:
         """All levels' equality and inequality task rows, stacked."""
         return self.objective, self.soft

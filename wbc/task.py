@@ -39,11 +39,14 @@ class Term(ABC):
     than ``A x = target``. ``constant_rows`` (class attribute): :meth:`write`
     never changes the matrix entries, only the target or bounds (the compiled
     layout may then skip work, e.g. copy the torque rows a torque limit selects).
+    ``contact_motion`` (class attribute): the rows say how a contact frame moves (a rigid
+    contact's); the ``on_failure="release"`` fallback of the QP solvers gives them up.
     """
 
     name: str
     inequality = False
     constant_rows = False
+    contact_motion = False
     row_names: Sequence[str] = ()
     blocks: tuple[str, ...] = ("qdd",)
 

@@ -56,6 +56,7 @@ from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower
 from wbc.filters import LowPass
 from wbc.controller import Controller, Measurement, StepInfo
 from wbc.solvers import HierarchicalQP, NullspaceSolver
+from wbc.solvers.base import FAILURE_POLICIES
 
 from .static_torque import StaticTorqueDescent
 
@@ -111,6 +112,10 @@ class StandingGains:
     (:class:`tasks.ForceRegularizationTask`'s rate; 0: none); min_corner_load, the share of the
     model's weight each corner of each sole carries at least (:class:`tasks.PlanarContact`'s
     ``f_min``; 0: none). :meth:`quiet` and :meth:`momentum_capture` set the last three.
+    on_failure, what a control step whose QP fails does (:class:`wbc.solvers.base.Solver`'s
+    policies): ``"previous"`` holds the last torques, ``"release"`` solves the step again with the
+    soles' motion rows given up and the forces kept physical, ``"relax"`` with the inequalities
+    given up.
     """
 
     linear: str = "sliding_mode"
@@ -153,6 +158,7 @@ class StandingGains:
     capture_speed: float = math.inf
     capture_momentum: bool = False
     momentum_decay: float = 5.0
+    on_failure: str = "previous"
 
     def __post_init__(self) -> None:
         if self.reaching not in REACHING_LAWS:
@@ -179,6 +185,8 @@ class StandingGains:
             raise ParameterError(f"need force_weight > 0, force_rate_weight >= 0 and 0 <= min_corner_load < 0.125 (a "
                                  f"share of the weight per sole corner), got {self.force_weight!r}, "
                                  f"{self.force_rate_weight!r}, {self.min_corner_load!r}")
+        if self.on_failure not in FAILURE_POLICIES:
+            raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {self.on_failure!r}")
         if not 0 <= self.reflex_off <= self.reflex_on:
             raise ParameterError(f"need 0 <= reflex_off <= reflex_on, got {self.reflex_off}, {self.reflex_on}")
 
@@ -256,10 +264,15 @@ class StandingGains:
         HURON (45°: 100 N, against 80 N without it and with 0.5 % or 1 %; 1 % rocks from 180 N
         forward) and in 9 on Talos legs, and none less; it lowers four of HURON's robust maxima by
         20 N (45°, 67.5°, 315°, 337.5°), raises one (157.5°) and moves none of Talos's; the soak's
-        soles creep 0.03 mm (0.42 mm without it). See docs/standing.md's tables."""
+        soles creep 0.03 mm (0.42 mm without it). See docs/standing.md's tables. A failed QP is
+        solved again with the soles' motion released (on_failure ``"release"``, as the stepping
+        controller's): on HURON's sweep it raises the robust maxima at ±22.5° from 160 to 180 N (the
+        180 N push, which fell, survives with the feet rocking) and moves no other cell of the 272,
+        and none of Talos legs' 272."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
-                   force_weight=1e-8, force_rate_weight=1e-4, weight_estimate_hz=0.5, min_corner_load=0.0075)
+                   force_weight=1e-8, force_rate_weight=1e-4, weight_estimate_hz=0.5, min_corner_load=0.0075,
+                   on_failure="release")
 
     @classmethod
     def quiet(cls) -> "StandingGains":
@@ -356,7 +369,7 @@ class StandingPushRecovery(Controller):
         # (a level of its own costs a QP)
         self.force_tasks = [stack.add(ForceRegularizationTask(contact.name, rate=g.force_rate_weight / g.force_weight),
                                       priority=2, weight=g.force_weight) for contact in contacts]
-        self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure="previous")
+        self.qp = NullspaceSolver(inequalities="ignore") if solver == "nullspace" else HierarchicalQP(on_failure=g.on_failure)
         self.fz_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
         self.cop_filter = LowPass(g.fz_cutoff_hz, 1.0 / dt)
         self.weight_filter = None

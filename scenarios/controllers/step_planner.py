@@ -61,7 +61,8 @@ class PlannerGains:
     the shorter step's reach (one-step bounds in the README). With the soles held (the stepping
     controller's ``contact_kp``), on the 2 N grid from 40 N (2026-12-22), bent-knee HURON stood every
     push forward to 224 N with 0.48 m, to 206 N with 0.45 m, and from 180 N to 204 N with 0.5 or
-    0.55 m, whose longer plans the swing, at its hip's torque limit, lands further short of."""
+    0.55 m, whose longer plans the swing, at its hip's torque limit, lands further short of (a
+    failed QP then held the last torques; with the soles' motion released, 232 N with 0.48 m)."""
 
     when_linear: float = 6.0
     when_angular: float = 2.0

@@ -2,9 +2,9 @@
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
 Status (robust maxima on a 2 N grid from 40 N, 3 s after the push, 2026-12-22; the README's
-stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 224 N
-forward stands (standing alone, Table 3, falls at 136 N; the issue asks for 225 N) and up to 108 N
-backward (77 N); on Talos legs up to 234 N forward (160 N). What stops HURON: in single support the
+stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 232 N
+forward stands (standing alone, Table 3, falls at 136 N; the issue asks for 225 N) and up to 124 N
+backward (77 N); on Talos legs up to 232 N forward (160 N). What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
@@ -61,6 +61,7 @@ from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.controller import Controller, Measurement, StepInfo
 from wbc.balance import GRAVITY, centroidal_moment_pivot, ground_reaction, nearest_in_polygon, polygon_margin
 from wbc.errors import ParameterError
+from wbc.solvers.base import FAILURE_POLICIES
 from wbc.trajectories import BezierCom, GaussianSwing
 
 from .standing import STANDING_LOG, StandingGains, StandingPushRecovery
@@ -92,7 +93,8 @@ def stepping_standing_gains() -> StandingGains:
     The whole default's lateral law steps sideways where Table 3 stands and falls (HURON from 100 N
     to the left, Talos legs at 225 and 250 N); with the PD on y HURON stands 100 and 125 N to the
     left without a step as with Table 3, and Talos legs 125–225 N, falling at 250 N (Table 3 stands
-    there)."""
+    there). A failed QP is solved again with the soles' motion released, as in the default and in
+    the stepping QP (:class:`SteppingGains`'s ``on_failure``)."""
     return replace(StandingGains.momentum_capture(), lateral="pd")
 
 
@@ -168,7 +170,12 @@ class SteppingGains:
     ``swing_components`` its components), ``"ik"`` gives the swing leg's joints references from
     inverse kinematics (:mod:`.swing_ik`, the thesis's way), tracked by a joint task with the
     same gain ``swing_kp`` and weight ``w_swing``. ``planner``:
-    :class:`PlannerGains`; ``standing``: the standing phases' gains, :func:`stepping_standing_gains`
+    :class:`PlannerGains`; ``on_failure``: what a control step whose QP fails does (as
+    :class:`StandingGains`'s); ``"release"``, the default, solves the step again with the soles'
+    motion rows given up, every inequality and the equations of motion kept (a departure: the
+    thesis does not say; holding the last torques, bent-knee HURON fell at 226 N forward after 61
+    held control steps, a trailing sole 1.3 cm in the air that the QP counted as a contact).
+    ``standing``: the standing phases' gains, :func:`stepping_standing_gains`
     (the project's default standing controller on x, the thesis's lateral PD on y; Table 3 with
     ``--thesis-gains``).
     """
@@ -211,6 +218,7 @@ class SteppingGains:
     replan_until: float = 0.5
     swing: str = "frame"
     swing_components: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
+    on_failure: str = "release"
     planner: PlannerGains = field(default_factory=PlannerGains)
     standing: StandingGains = field(default_factory=stepping_standing_gains)
 
@@ -220,6 +228,8 @@ class SteppingGains:
                 raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
         if self.contact_kp is not None and not self.contact_kp > 0:
             raise ParameterError(f"contact_kp must be positive or None, got {self.contact_kp}")
+        if self.on_failure not in FAILURE_POLICIES:
+            raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {self.on_failure!r}")
         if self.solver not in ("weighted", "hqp"):
             raise ParameterError(f"solver must be 'weighted' or 'hqp', got {self.solver!r}")
         if self.swing not in SWING_MODES:
@@ -258,7 +268,7 @@ class SteppingStack:
             stack.add(ForceRegularizationTask(side), low, weight=g.w_force)
         self.swing_task: FrameTask | PostureTask | None = None
         self.cop_target = np.full(2, np.nan)  # the CoP the capture-point reference asks for, x y
-        self.qp = HierarchicalQP(on_failure="previous") if g.solver == "hqp" else WeightedQP(on_failure="previous")
+        self.qp = (HierarchicalQP if g.solver == "hqp" else WeightedQP)(on_failure=g.on_failure)
 
     def contact(self, side: str) -> PlanarContact:
         """A sole's contact, held where it begins by ``contact_kp`` (:class:`tasks.contact.RigidContact`)."""

@@ -16,7 +16,7 @@ from ..problem import Problem
 
 log = logging.getLogger("wbc.solvers")
 
-FAILURE_POLICIES = ("raise", "previous", "relax")
+FAILURE_POLICIES = ("raise", "previous", "relax", "release")
 
 
 @dataclass(slots=True)
@@ -27,8 +27,9 @@ class Solution:
         x: the decision vector; ``qdd`` and :meth:`force` view its blocks.
         tau: the actuated torques, τ = T x + t from the equations of motion.
         ok: False when this is a fallback after a failed solve (see ``error``).
-        relaxed: True for the ``on_failure="relax"`` fallback: the step's own problem solved
-            with its hard inequalities allowed to give (:meth:`violations` says by how much).
+        relaxed: True for the ``on_failure="relax"`` and ``"release"`` fallbacks: the step's own
+            problem solved with some of its hard rows allowed to give (:meth:`violations` says
+            which, and by how much).
         status: back-end status per level.
         iterations: back-end iterations per level.
         solve_time: wall time of the solve [s].
@@ -128,6 +129,10 @@ class Solver(ABC):
     torques fit the state of this step, where held ones fit a state up to
     tens of milliseconds old. The result has ``ok=False`` and ``relaxed=True``;
     if the relaxed QP fails too, the previous solution is held as above.
+    ``on_failure="release"`` (the QP solvers) gives up the contacts' motion rows instead (a rigid
+    contact's J_c q̈ + J̇_c q̇, its hold included) and keeps every inequality and the equations of
+    motion: the contact forces stay ones the ground can give, where the relaxed ones may pull on
+    it, and a sole that cannot be held (tipping onto an edge, lifted by an impact) moves.
     ``failures`` counts the failed solves. ``verify=True`` re-checks every hard
     row after each solve (a debugging aid: the back ends report their status).
     """
@@ -135,8 +140,8 @@ class Solver(ABC):
     def __init__(self, on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
         if on_failure not in FAILURE_POLICIES:
             raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {on_failure!r}")
-        if on_failure == "relax" and type(self)._relax is Solver._relax:  # no _relax of its own
-            raise ParameterError(f"{type(self).__name__} has no relaxed fallback: on_failure='relax' needs a QP solver")
+        if on_failure in ("relax", "release") and type(self)._relax is Solver._relax:  # no fallback QP of its own
+            raise ParameterError(f"{type(self).__name__} has no relaxed fallback: on_failure={on_failure!r} needs a QP solver")
         self.on_failure = on_failure
         self.tolerance = tolerance
         self.verify = verify
@@ -151,7 +156,8 @@ class Solver(ABC):
                 self._check_hard(problem, solution.x, solution.status, 0)
         except (InfeasibleError, SolverError) as exc:
             self.failures += 1
-            solution = self._relax(problem, exc) if self.on_failure == "relax" else None
+            solution = (self._relax(problem, exc) if self.on_failure == "relax"
+                        else self._release(problem, exc) if self.on_failure == "release" else None)
             if solution is None:
                 if self.on_failure == "raise" or self._last is None:
                     raise
@@ -178,6 +184,10 @@ class Solver(ABC):
 
     def _relax(self, problem: Problem, error: Exception) -> Solution | None:
         """The ``"relax"`` fallback's solution, or None if it cannot be had (see the QP solvers)."""
+        return None
+
+    def _release(self, problem: Problem, error: Exception) -> Solution | None:
+        """The ``"release"`` fallback's solution, or None if it cannot be had (see the QP solvers)."""
         return None
 
     def _check_hard(self, problem: Problem, x: np.ndarray, status: list[str], level: int,

@@ -141,7 +141,8 @@ RELAX_WEIGHT = 1e4  # a relaxed hard inequality's violation, relative to the lar
 class HierarchicalQP(Solver):
     """Strict priorities over any number of levels, inequalities allowed at each.
 
-    It offers the ``on_failure="relax"`` fallback (:meth:`_relax`), and so does :class:`WeightedQP`.
+    It offers the ``on_failure="relax"`` and ``"release"`` fallbacks (:meth:`_relax`, :meth:`_release`),
+    and so does :class:`WeightedQP`.
 
     A level whose QP fails after a higher one was solved does not fail the
     step: the higher levels' optimum, which meets every hard constraint, is
@@ -190,6 +191,7 @@ class HierarchicalQP(Solver):
         self._slacked: defaultdict[int, _Slacked] = defaultdict(_Slacked)  # per level: the slack QP's matrices
         self._version: int | None = None
         self._relaxed: _WeightedStep | None = None  # the "relax" fallback's QP, made at its first use
+        self._released: _WeightedStep | None = None  # the "release" fallback's
 
     def _level(self, k: int):
         while len(self._backends) <= k:
@@ -310,26 +312,53 @@ class HierarchicalQP(Solver):
         """``on_failure="relax"``: one weighted QP over every task (priorities become weights, as in
         :class:`WeightedQP`) with the hard equalities kept and each hard inequality given a slack
         weighted ``RELAX_WEIGHT`` times the largest task weight (times 1 if every weight is below 1);
-        None if that QP fails too. Its own back-end workspace, so the regular QP's warm start is
-        untouched."""
-        if self._relaxed is None:
-            self._relaxed = _WeightedStep(make_backend(self.backend, self.eps_abs))
-        soft, ineq = problem.soft, problem.inequalities
+        None if that QP fails too."""
+        return self._fallback(problem, error, "_relaxed", problem.equalities, problem.n_eq, problem.inequalities,
+                              "its inequalities relaxed", "relaxation")
+
+    def _release(self, problem: Problem, error: Exception) -> Solution | None:
+        """``on_failure="release"``: the same weighted QP, but with the equations of motion and every
+        hard inequality kept (the friction pyramid or wrench cone, the normal-force bounds, torque and
+        joint limits) and the contacts' motion rows (:meth:`.Problem.contact_motion_rows`, Eq. 65's
+        J_c q̈ + J̇_c q̇ = 0 or its hold) given up, weighted as the relaxed inequalities are: the
+        forces stay ones the ground can give, and a sole that cannot be held (tipping onto an edge,
+        lifted) moves as little as they allow. None if that QP fails too."""
+        mask = problem.contact_motion_rows()
+        eq, ineq = problem.equalities, problem.inequalities
+        keep = ~mask
+        hard = Rows(np.vstack([eq.A[keep], ineq.A]), np.concatenate([eq.lower[keep], ineq.lower]),
+                    np.concatenate([eq.upper[keep], ineq.upper]),
+                    [n for n, k in zip(eq.names, keep) if k] + ineq.names)
+        motion = Rows(eq.A[mask], eq.lower[mask], eq.upper[mask], [n for n, m in zip(eq.names, mask) if m])
+        return self._fallback(problem, error, "_released", hard, int(keep.sum()), motion,
+                              "its contacts released", "release")
+
+    def _fallback(self, problem: Problem, error: Exception, workspace: str, hard: Rows, n_eq: int, given: Rows,
+                  done: str, what: str) -> Solution | None:
+        """The weighted QP of a fallback: ``hard`` kept (its first ``n_eq`` rows equalities), the tasks'
+        rows and the ``given`` rows in the objective, the latter weighted ``RELAX_WEIGHT`` times the
+        largest task weight (times 1 if every weight is below 1). Each fallback has its own back-end
+        workspace (``workspace``), so the regular QP's warm start is untouched."""
+        step = getattr(self, workspace)
+        if step is None:
+            step = _WeightedStep(make_backend(self.backend, self.eps_abs))
+            setattr(self, workspace, step)
+        soft = problem.soft
         heavy = RELAX_WEIGHT * max(1.0, float(problem.objective.weights.max(initial=0.0)),
                                    float(soft.weights.max(initial=0.0)))
-        loose = Rows(np.vstack([soft.A, ineq.A]), np.concatenate([soft.lower, ineq.lower]),
-                     np.concatenate([soft.upper, ineq.upper]), soft.names + ineq.names,
-                     weights=np.concatenate([soft.weights, np.full(ineq.rows, heavy)]))
+        loose = Rows(np.vstack([soft.A, given.A]), np.concatenate([soft.lower, given.lower]),
+                     np.concatenate([soft.upper, given.upper]), soft.names + given.names,
+                     weights=np.concatenate([soft.weights, np.full(given.rows, heavy)]))
         try:
-            result, x = self._relaxed.solve(problem, problem.equalities, problem.n_eq, loose, self.regularization)
+            result, x = step.solve(problem, hard, n_eq, loose, self.regularization)
             status = result.status
         except SolverError as exc:  # a qpsolvers back end raises where the others report
             x, status = None, str(exc)
         if x is None:
-            log.warning("QP failed, and so did its relaxation [%s]: %s", status, error)
+            log.warning("QP failed, and so did its %s [%s]: %s", what, status, error)
             return None
-        given = ", ".join(f"{name} by {amount:.3g}" for name, amount in problem.violations(x, self.tolerance)[:4])
-        log.warning("QP failed, solved with its inequalities relaxed (%s): %s", given or "none given", error)
+        gave = ", ".join(f"{name} by {amount:.3g}" for name, amount in problem.violations(x, self.tolerance)[:4])
+        log.warning("QP failed, solved with %s (%s): %s", done, gave or "none given", error)
         return Solution(x, problem.tau(x), problem.layout, problem, False, [status], [result.iterations],
                         error=error, relaxed=True)
 
