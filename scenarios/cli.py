@@ -256,8 +256,10 @@ def _run(args) -> int:
         print(f"  the CoM travelled {m['com_travel_x_m']:+.2f}, {m['com_travel_y_m']:+.2f} m; smallest CoP margin to the "
               f"support of the moment {_number(None if margin is None else margin * 1e3, '+.0f')} mm (negative: "
               f"outside it); real-time factor {_number(m['real_time_factor'], '.2f')}")
-    trouble = [f"{m[key]} {what}" for key, what in (
-        ("qp_fallbacks", "control steps held the last torques (a failed QP)"),
+    unsolved, relaxed = m.get("qp_fallbacks", 0), m.get("qp_relaxed_steps", 0)
+    trouble = [f"{unsolved} control steps failed their QP ({relaxed} solved again with rows given up, "
+               f"{unsolved - relaxed} held the last torques)"] if unsolved else []
+    trouble += [f"{m[key]} {what}" for key, what in (
         ("qp_partial_steps", "kept only the levels above a failed one"),
         ("sensor_substituted_steps", "gave a failed F/T sensor's foot its last good reading")) if m.get(key)]
     if trouble:

@@ -31,8 +31,10 @@ along y, with the suffix ``_y``):
   It sees what ``cop_at_edge_s`` does not: a far foot rolling on its side edge, or a rounded
   sole lifting its heel with the contact CoP short of the edge (Talos's former mesh soles: 35 mm
   at 80 N, the CoP 4 mm short). None without the soles' corners in the log (the planar model).
-* ``qp_fallbacks`` / ``qp_partial_steps``: control steps that held the previous
-  solution (the QP failed) / that kept only the levels above a failed one.
+* ``qp_fallbacks`` / ``qp_relaxed_steps`` / ``qp_partial_steps``: control steps whose QP failed /
+  of those, the ones solved again with some hard rows given up (the solvers' ``on_failure``
+  ``"release"`` or ``"relax"``; the others held the previous solution) / control steps that kept
+  only the levels above a failed one.
 * ``sensor_substituted_steps``: control steps on which a failed F/T sensor's foot was given its
   last good reading (:class:`wbc.sensor_monitor.SensorMonitor`).
 * ``step_time_us`` / ``step_time_p99_us``: median / 99th percentile wall time
@@ -193,6 +195,7 @@ def compute_metrics(log: dict, pushes, joint_names, fell: bool, reason: str | No
         "cop_estimate_error_m": float(np.max(np.abs(cop_x[finite] - log["cop_contacts"][finite, 0]))) if finite.any() else None,
         "max_constraint_violation": float(np.max(log["violation"])) if log["violation"].size else 0.0,
         "qp_fallbacks": int(np.sum(log["qp_ok"] == 0.0)),
+        "qp_relaxed_steps": int(np.sum(log["qp_relaxed"])),
         "qp_partial_steps": int(np.sum(log["qp_partial"])),
         "sensor_substituted_steps": int(np.sum(log["sensor_substituted"] > 0)) if "sensor_substituted" in log else 0,
         "sim_seconds": sim_seconds,

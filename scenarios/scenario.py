@@ -221,7 +221,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
     ankle_x = _ankle_x(robot, controller.state, q0)
     names = ("t", "com", "com_velocity", "com_reference", "cop", "cop_contacts", "tau", "q", "foot_fz",
              "foot_contact", "foot_on_ground", "soles", "sole_corners", "push", "violation", "qp_ok", "qp_partial",
-             "time_us", "sensor_substituted") + tuple(controller.log_names)
+             "qp_relaxed", "time_us", "sensor_substituted") + tuple(controller.log_names)
     soles = [robot.frame_id(foot.sole_frame) for foot in robot.feet.values()]
     corners = [[robot.frame_id(c) for c in robot.corner_frames(side)] for side in robot.feet] if robot.floating_base else []
     fell, reason = False, None
@@ -294,6 +294,7 @@ def _simulate(scenario: Scenario, robot, sim, dt: float, viewer, on_step, log_di
         log["violation"].append(solution.problem.max_violation(solution.x) if solution else 0.0)
         log["qp_ok"].append(float(solution.ok) if solution else 1.0)
         log["qp_partial"].append(float(solution is not None and solution.unsolved_priority is not None))
+        log["qp_relaxed"].append(float(solution is not None and solution.relaxed))
         log["time_us"].append((1e6 * (t1 - t0), 1e6 * (t2 - t1), 1e6 * solution.solve_time if solution else 0.0,
                                1e6 * (t3 - t2)))
         if on_step is not None:

@@ -94,7 +94,7 @@ def test_a_fallen_run_reports_no_peaks_and_an_empty_log_no_numbers():
         assert fell[key] is None
     empty = {k: np.zeros((0, 3)) for k in ("com", "cop", "cop_contacts", "tau", "time_us")}
     empty.update({"t": np.zeros(0), "violation": np.zeros(0), "qp_ok": np.zeros(0), "qp_partial": np.zeros(0),
-                  "ankle_x": np.array(0.0), "sole_x": np.zeros(2)})
+                  "qp_relaxed": np.zeros(0), "ankle_x": np.array(0.0), "sole_x": np.zeros(2)})
     metrics = compute_metrics(empty, (), ["j"], True, "controller failed at once", 0.01)
     assert metrics["fell"] and metrics["cop_peak_m"] is None and metrics["sim_seconds"] == 0.0
 

@@ -35,6 +35,7 @@ def test_a_step_recovers_and_the_robot_stands_still(robot, force, duration, swin
                           stepping=SteppingGains(swing=swing)))
     m, log = result.metrics, result.log
     assert not m["fell"], m["fall_reason"]
+    assert m["qp_relaxed_steps"] == m["qp_fallbacks"]  # a failed QP is solved again, released: no torques held
     assert m["steps_taken"] >= 1 and len(m["steps"]) == m["steps_taken"]  # every step landed
     first = m["steps"][0]
     assert np.sign(first["length_x_m"]) == np.sign(force[0]) and abs(first["length_x_m"]) > 0.1  # along the push
