@@ -74,6 +74,7 @@ class PointContact(_ContactBase):
                  inner_pyramid: bool = True, hold: FeedbackLaw | None = None) -> None:
         super().__init__(robot, name or frame, frame, mu, f_min, inner_pyramid, hold)
         self.point_names = [frame]
+        self.touching = np.zeros((1, 3))  # the point on the ground, contact frame
 
     def constraints(self) -> list[Constraint]:
         return [RigidContact(self, LINEAR), FrictionPyramid(self)]
@@ -120,6 +121,7 @@ class PlanarContact(_ContactBase):
         self.margin = float(margin)
         self.sole = sole.shrunk(margin)
         self.corners = self.sole.corners()
+        self.touching = sole.corners()  # the sole's own corners on the ground (not shrunk), sole frame
         self.point_names = robot.corner_frames(side)
         self.component_names = tuple(f"p{i}.f{a}" for i in range(4) for a in "xyz")
 
@@ -167,6 +169,21 @@ class RigidContact(Constraint):
         self.row_names = list(components)
         self._rows = len(components)
         self.anchor: pin.SE3 | None = None  # with a hold: set at the first build (a new term per add_contact)
+
+    def released(self, state: ModelState, A: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Released, the contact may lift or tip but not sink: the normal acceleration of each point
+        it touches the ground with (``contact.touching``: a sole's corners, r in the contact
+        frame) is at least what these rows ask of it (the hold's pull included),
+        a_z(r) = a_z + α_x r_y − α_y r_x + ω_z (ω · r) − |ω|² r_z ≥ target_z(r), ω the frame's
+        angular velocity (the classical acceleration of a point fixed on the frame)."""
+        points = self.contact.touching
+        if self._rows == 3:
+            return A[2:3].copy(), target[2:3].copy()
+        omega = state.frame_local(self.contact.frame_id)[0][3:] @ state.v
+        mix = np.column_stack([np.ones(len(points)), points[:, 1], -points[:, 0]])  # az, alpha_x, alpha_y
+        rows = mix @ A[[2, 3, 4]]
+        lower = mix @ target[[2, 3, 4]] - (omega[2] * (points @ omega) - (omega @ omega) * points[:, 2])
+        return rows, lower
 
     def write(self, state: ModelState, rows: RowBlock) -> None:
         J, drift = state.frame_local(self.contact.frame_id)

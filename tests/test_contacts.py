@@ -176,6 +176,31 @@ def test_force_ramps_bound_the_normal_force(huron_bent):
     assert touchdown[-1] > 100 and stack.transitions() == {}
 
 
+def test_released_rows_are_the_touching_points_normal_accelerations(huron_bent, rng):
+    """What a released contact keeps, A_kept q̈ − lower, is the normal classical acceleration of each
+    point it touches the ground with: a sole's four corners (their frames' own Jacobians and drifts,
+    the centripetal term included, at a random state and q̈), a point contact's point."""
+    robot = huron_bent
+    q, v = random_state(robot, rng, v_scale=1.0)
+    state = ModelState(robot).update(q, v)
+    sole, point = PlanarContact(robot, "left", mu=MU, margin=0.02), PointContact(robot, robot.corner_frames("right")[0])
+    stack = Stack(robot, [sole, point])
+    problem = stack.build(state)
+    qdd = rng.standard_normal(robot.nv)
+    x = np.zeros(problem.n)
+    x[problem.layout.slice("qdd")] = qdd
+    for contact, corners in ((sole, robot.corner_frames("left")), (point, [point.frame])):
+        term, rows = next((t, r) for t, r in problem.equalities.owners if t.name == f"contact:{contact.name}")
+        A, lower = term.released(state, problem.equalities.A[rows], problem.equalities.lower[rows])
+        normal = state.frame_placement(contact.frame_id).rotation[:, 2]
+        expected = []
+        for corner in corners:
+            fid = robot.frame_id(corner)
+            J, drift = state.frame_local(fid)
+            expected.append(normal @ (state.frame_placement(fid).rotation @ (J @ qdd + drift)[:3]))
+        assert np.allclose(A @ x - lower, expected, atol=1e-9)
+
+
 def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):
     """A contact with a ``hold`` law is anchored where it is at the stack's first build, and the QP's
     sole acceleration is the law's: J q̈ + J̇ q̇ = −kp e − kd J q̇ with e = log(M_anchor⁻¹ M), where

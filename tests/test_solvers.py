@@ -249,7 +249,7 @@ def test_relaxed_fallback_keeps_the_equalities_and_gives_least_on_the_inequaliti
     assert given(relaxed.x, "torque_limits") == pytest.approx(given(relaxed.x), rel=0.05)
     # the next failed step updates the relaxed workspace in place; a feasible one is solved as usual
     again = solver.solve(stack.build(state))
-    assert again.relaxed and solver._relaxed.backend.setups == 1 and solver._relaxed.backend.updates == 1
+    assert again.relaxed and solver._fallbacks["relax"].backend.setups == 1 and solver._fallbacks["relax"].backend.updates == 1
     stack.remove("hold")
     assert solver.solve(stack.build(state)).ok
 
@@ -296,27 +296,54 @@ def test_the_contact_motion_rows_are_the_rigid_contacts(huron_bent):
     assert mask.sum() == 12 and all(names[i].startswith("contact:") == mask[i] for i in range(problem.n_eq))
 
 
+def _normal_accelerations(robot, state, qdd):
+    """Each sole corner's acceleration along its sole's normal (world), from the corner frames."""
+    out = []
+    for side in robot.feet:
+        normal = state.frame_placement(robot.frame_id(robot.foot(side).sole_frame)).rotation[:, 2]
+        for corner in robot.corner_frames(side):
+            fid = robot.frame_id(corner)
+            J, drift = state.frame_local(fid)
+            out.append(float(normal @ (state.frame_placement(fid).rotation @ (J @ qdd + drift)[:3])))
+    return np.array(out).reshape(len(robot.feet), -1)
+
+
 @pytest.mark.parametrize("solver_class", [WeightedQP, HierarchicalQP])
-def test_released_fallback_keeps_the_forces_physical_and_gives_up_the_soles_motion(huron_bent, caplog, solver_class):
-    """The joints held still and 0.5 N m motors: on soles that may not move, the motors cannot carry
-    the weight. Released, the step keeps the torque limits, the wrench cones and the equations of
-    motion and gives up only the soles' motion: the robot drops, nearly as one rigid body; relaxed,
-    it keeps the soles and asks the motors for more than they have."""
+def test_released_fallback_lets_a_sole_lift_and_none_sink(huron_bent, caplog, solver_class):
+    """The left hip pitching at 3 rad/s with every joint's acceleration held at zero: no motion keeps
+    both soles still. Released, only the contacts' rows give, and of them only upwards: every sole
+    corner's normal acceleration (from the corner frames, not the released rows) is at least zero;
+    the left sole lifts and the right one stays. (The lifting sole keeps a force: one QP cannot
+    tell a contact that leaves from one that stays, which is a complementarity condition.)"""
     stack, state, _ = standing_stack(huron_bent)
-    _hold_posture_with_weak_motors(stack, huron_bent, state)
+    stack.add_constraint(AsConstraint(PostureTask(PD(0.0, 0.0), state.q[7:], name="hold")))
+    v = np.zeros(huron_bent.nv)
+    v[6 + huron_bent.joint_names.index("l_hip_pitch")] = 3.0
+    state.update(state.q, v)
     problem = stack.build(state)
+    with pytest.raises(InfeasibleError):
+        solver_class().solve(problem)
     with caplog.at_level("WARNING", logger="wbc.solvers"):
         released = solver_class(on_failure="release").solve(problem)
     assert not released.ok and released.relaxed and isinstance(released.error, InfeasibleError)
     assert "contacts released (contact:" in caplog.text
     given = problem.violations(released.x, 1e-6)
     assert given and all(name.startswith("contact:") for name, _ in given)
-    assert np.abs(released.tau).max() <= 0.5 + 1e-6
-    assert released.normal_force("left") > 0 and released.normal_force("right") > 0
-    assert released.qdd[2] < -0.5 * 9.81  # the base (and with it the soles) accelerating down
-    relaxed = WeightedQP(on_failure="relax").solve(problem)
-    assert any(name.startswith("torque_limits") for name, _ in problem.violations(relaxed.x, 1e-6))
-    assert not any(name.startswith("contact:") for name, _ in problem.violations(relaxed.x, 1e-6))
+    left, right = _normal_accelerations(huron_bent, state, released.qdd)
+    assert left.min() > 1.0 and np.all(right > -1e-6) and right.max() < 0.1
+
+
+def test_released_fallback_holds_the_previous_solution_when_nothing_may_give(huron_bent, caplog):
+    """The joints held still and 0.5 N m motors: the robot could only drop through the floor as one
+    body, which the released soles may not, so the last solution is held."""
+    stack, state, _ = standing_stack(huron_bent)
+    solver = WeightedQP(on_failure="release")
+    good = solver.solve(stack.build(state))
+    _hold_posture_with_weak_motors(stack, huron_bent, state)
+    with caplog.at_level("WARNING", logger="wbc.solvers"):
+        held = solver.solve(stack.build(state))
+    assert not held.ok and not held.relaxed and np.array_equal(held.tau, good.tau)
+    assert "so did its release" in caplog.text and "holding the previous solution" in caplog.text
 
 
 @pytest.mark.parametrize("policy", ["relax", "release"])

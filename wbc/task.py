@@ -40,7 +40,8 @@ class Term(ABC):
     never changes the matrix entries, only the target or bounds (the compiled
     layout may then skip work, e.g. copy the torque rows a torque limit selects).
     ``contact_motion`` (class attribute): the rows say how a contact frame moves (a rigid
-    contact's); the ``on_failure="release"`` fallback of the QP solvers gives them up.
+    contact's); the ``on_failure="release"`` fallback of the QP solvers gives them up, keeping
+    only what :meth:`released` returns.
     """
 
     name: str
@@ -59,6 +60,11 @@ class Term(ABC):
     @abstractmethod
     def write(self, state: ModelState, rows: RowBlock) -> None:
         """Write this step's entries and target (or bounds) in place."""
+
+    def released(self, state: ModelState, A: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The rows that stay hard when the ``"release"`` fallback gives this term's rows
+        ``A x = target`` up, as ``A_kept x ≥ lower`` (none here; see a rigid contact's)."""
+        return np.zeros((0, A.shape[1])), np.zeros(0)
 
     def attach(self, stack: "Stack") -> None:
         """Bind to ``stack`` and record the block sizes (called by the stack)."""

@@ -56,7 +56,7 @@ from wbc.feedback import PD, ConstantPower, ConstantRate, SaturatedConstantPower
 from wbc.filters import LowPass
 from wbc.controller import Controller, Measurement, StepInfo
 from wbc.solvers import HierarchicalQP, NullspaceSolver
-from wbc.solvers.base import FAILURE_POLICIES
+from wbc.solvers.base import failure_policy
 
 from .static_torque import StaticTorqueDescent
 
@@ -113,7 +113,7 @@ class StandingGains:
     model's weight each corner of each sole carries at least (:class:`tasks.PlanarContact`'s
     ``f_min``; 0: none). :meth:`quiet` and :meth:`momentum_capture` set the last three.
     on_failure, what a control step whose QP fails does (:class:`wbc.solvers.base.Solver`'s
-    policies): ``"previous"`` holds the last torques, ``"release"`` solves the step again with the
+    policies; the QP solvers', the null-space projection does not fail): ``"previous"`` holds the last torques, ``"release"`` solves the step again with the
     soles' motion rows given up and the forces kept physical, ``"relax"`` with the inequalities
     given up.
     """
@@ -185,8 +185,7 @@ class StandingGains:
             raise ParameterError(f"need force_weight > 0, force_rate_weight >= 0 and 0 <= min_corner_load < 0.125 (a "
                                  f"share of the weight per sole corner), got {self.force_weight!r}, "
                                  f"{self.force_rate_weight!r}, {self.min_corner_load!r}")
-        if self.on_failure not in FAILURE_POLICIES:
-            raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {self.on_failure!r}")
+        failure_policy(self.on_failure)
         if not 0 <= self.reflex_off <= self.reflex_on:
             raise ParameterError(f"need 0 <= reflex_off <= reflex_on, got {self.reflex_off}, {self.reflex_on}")
 
@@ -266,9 +265,9 @@ class StandingGains:
         20 N (45°, 67.5°, 315°, 337.5°), raises one (157.5°) and moves none of Talos's; the soak's
         soles creep 0.03 mm (0.42 mm without it). See docs/standing.md's tables. A failed QP is
         solved again with the soles' motion released (on_failure ``"release"``, as the stepping
-        controller's): on HURON's sweep it raises the robust maxima at ±22.5° from 160 to 180 N (the
-        180 N push, which fell, survives with the feet rocking) and moves no other cell of the 272,
-        and none of Talos legs' 272."""
+        controller's): on HURON's sweep it raises the robust maxima at ±22.5° from 160 to 180 N and at
+        45° from 120 to 140 N (those pushes, which fell, survive with the feet rocking) and moves no
+        other cell; on Talos legs' (a first build, without the soles' floor) none."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
                    force_weight=1e-8, force_rate_weight=1e-4, weight_estimate_hz=0.5, min_corner_load=0.0075,

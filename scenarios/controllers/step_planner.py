@@ -62,7 +62,8 @@ class PlannerGains:
     controller's ``contact_kp``), on the 2 N grid from 40 N (2026-12-22), bent-knee HURON stood every
     push forward to 224 N with 0.48 m, to 206 N with 0.45 m, and from 180 N to 204 N with 0.5 or
     0.55 m, whose longer plans the swing, at its hip's torque limit, lands further short of (a
-    failed QP then held the last torques; with the soles' motion released, 232 N with 0.48 m)."""
+    failed QP then held the last torques; with the soles' motion released, 222 N with 0.48 m, 226–232 N
+    standing above 224 N)."""
 
     when_linear: float = 6.0
     when_angular: float = 2.0

@@ -2,9 +2,9 @@
 references, and the QP of Eq. 65–71 over contacts that come and go.
 
 Status (robust maxima on a 2 N grid from 40 N, 3 s after the push, 2026-12-22; the README's
-stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 232 N
-forward stands (standing alone, Table 3, falls at 136 N; the issue asks for 225 N) and up to 124 N
-backward (77 N); on Talos legs up to 232 N forward (160 N). What stops HURON: in single support the
+stepping section has the one-step bounds beside them): on bent-knee HURON every push up to 222 N
+forward stands (standing alone, Table 3, falls at 136 N; the issue asks for 225 N, which stands, as
+do 226–232 N, while 224 N falls) and up to 126 N backward (77 N); on Talos legs up to 232 N forward (160 N). What stops HURON: in single support the
 QP's contact forces put the centroidal moment pivot behind the stance ankle (logged as
 ``qp_cmp_x``) to carry the swing leg, 40 % of HURON's mass, with nothing above the pelvis to take
 its angular momentum. Sideways it steps only where a step captures the
@@ -61,7 +61,7 @@ from wbc import PD, HierarchicalQP, ModelState, Stack, WeightedQP
 from wbc.controller import Controller, Measurement, StepInfo
 from wbc.balance import GRAVITY, centroidal_moment_pivot, ground_reaction, nearest_in_polygon, polygon_margin
 from wbc.errors import ParameterError
-from wbc.solvers.base import FAILURE_POLICIES
+from wbc.solvers.base import failure_policy
 from wbc.trajectories import BezierCom, GaussianSwing
 
 from .standing import STANDING_LOG, StandingGains, StandingPushRecovery
@@ -228,8 +228,7 @@ class SteppingGains:
                 raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
         if self.contact_kp is not None and not self.contact_kp > 0:
             raise ParameterError(f"contact_kp must be positive or None, got {self.contact_kp}")
-        if self.on_failure not in FAILURE_POLICIES:
-            raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {self.on_failure!r}")
+        failure_policy(self.on_failure)
         if self.solver not in ("weighted", "hqp"):
             raise ParameterError(f"solver must be 'weighted' or 'hqp', got {self.solver!r}")
         if self.swing not in SWING_MODES:

@@ -19,6 +19,13 @@ log = logging.getLogger("wbc.solvers")
 FAILURE_POLICIES = ("raise", "previous", "relax", "release")
 
 
+def failure_policy(value: str) -> str:
+    """``value`` if it names one of :data:`FAILURE_POLICIES`, else a :class:`ParameterError`."""
+    if value not in FAILURE_POLICIES:
+        raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {value!r}")
+    return value
+
+
 @dataclass(slots=True)
 class Solution:
     """A solved control step.
@@ -128,20 +135,23 @@ class Solver(ABC):
     every task, the equalities (equations of motion, contacts) still hard: the
     torques fit the state of this step, where held ones fit a state up to
     tens of milliseconds old. The result has ``ok=False`` and ``relaxed=True``;
-    if the relaxed QP fails too, the previous solution is held as above.
-    ``on_failure="release"`` (the QP solvers) gives up the contacts' motion rows instead (a rigid
-    contact's J_c q̈ + J̇_c q̇, its hold included) and keeps every inequality and the equations of
-    motion: the contact forces stay ones the ground can give, where the relaxed ones may pull on
-    it, and a sole that cannot be held (tipping onto an edge, lifted by an impact) moves.
+    if the relaxed QP fails too, the previous solution is held as above (the last one solved
+    without a fallback). ``on_failure="release"`` (the QP solvers) gives up the contacts' motion
+    rows instead (a rigid contact's J_c q̈ + J̇_c q̇, its hold included), but for a floor under
+    each point a contact touches the ground with (it may lift or tip, not sink), and keeps every
+    inequality and the equations of motion: the contact forces stay in their cones, where the
+    relaxed ones may pull on the ground, and a sole that cannot be held (tipping onto an edge,
+    lifted by an impact) moves.
     ``failures`` counts the failed solves. ``verify=True`` re-checks every hard
     row after each solve (a debugging aid: the back ends report their status).
     """
 
     def __init__(self, on_failure: str = "raise", tolerance: float = 1e-6, verify: bool = False) -> None:
-        if on_failure not in FAILURE_POLICIES:
-            raise ParameterError(f"on_failure must be one of {FAILURE_POLICIES}, got {on_failure!r}")
-        if on_failure in ("relax", "release") and type(self)._relax is Solver._relax:  # no fallback QP of its own
-            raise ParameterError(f"{type(self).__name__} has no relaxed fallback: on_failure={on_failure!r} needs a QP solver")
+        failure_policy(on_failure)
+        fallback = f"_{on_failure}"
+        if hasattr(Solver, fallback) and getattr(type(self), fallback) is getattr(Solver, fallback):  # none of its own
+            raise ParameterError(f"{type(self).__name__} has no {on_failure!r} fallback: on_failure={on_failure!r} "
+                                 "needs a QP solver")
         self.on_failure = on_failure
         self.tolerance = tolerance
         self.verify = verify

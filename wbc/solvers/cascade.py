@@ -190,8 +190,7 @@ class HierarchicalQP(Solver):
         self._backends: list = []
         self._slacked: defaultdict[int, _Slacked] = defaultdict(_Slacked)  # per level: the slack QP's matrices
         self._version: int | None = None
-        self._relaxed: _WeightedStep | None = None  # the "relax" fallback's QP, made at its first use
-        self._released: _WeightedStep | None = None  # the "release" fallback's
+        self._fallbacks: dict[str, _WeightedStep] = {}  # per fallback policy, its QP, made at its first use
 
     def _level(self, k: int):
         while len(self._backends) <= k:
@@ -313,36 +312,42 @@ class HierarchicalQP(Solver):
         :class:`WeightedQP`) with the hard equalities kept and each hard inequality given a slack
         weighted ``RELAX_WEIGHT`` times the largest task weight (times 1 if every weight is below 1);
         None if that QP fails too."""
-        return self._fallback(problem, error, "_relaxed", problem.equalities, problem.n_eq, problem.inequalities,
+        return self._fallback(problem, error, "relax", problem.equalities, problem.n_eq, problem.inequalities,
                               "its inequalities relaxed", "relaxation")
 
     def _release(self, problem: Problem, error: Exception) -> Solution | None:
         """``on_failure="release"``: the same weighted QP, but with the equations of motion and every
         hard inequality kept (the friction pyramid or wrench cone, the normal-force bounds, torque and
         joint limits) and the contacts' motion rows (:meth:`.Problem.contact_motion_rows`, Eq. 65's
-        J_c q̈ + J̇_c q̇ = 0 or its hold) given up, weighted as the relaxed inequalities are: the
-        forces stay ones the ground can give, and a sole that cannot be held (tipping onto an edge,
-        lifted) moves as little as they allow. None if that QP fails too."""
+        J_c q̈ + J̇_c q̇ = 0 or its hold) given up, weighted as the relaxed inequalities are, but for
+        what their terms keep (:meth:`.Term.released`: a contact may lift or tip, not sink): a sole
+        that cannot be held (tipping onto an edge, lifted) moves as little as the rest allows, and
+        the forces stay in their cones. Not modelled: a sole that lifts keeps the normal-force floor
+        (``f_min``) of a contact, so a small force may act on it. None if that QP fails too."""
         mask = problem.contact_motion_rows()
         eq, ineq = problem.equalities, problem.inequalities
         keep = ~mask
-        hard = Rows(np.vstack([eq.A[keep], ineq.A]), np.concatenate([eq.lower[keep], ineq.lower]),
-                    np.concatenate([eq.upper[keep], ineq.upper]),
-                    [n for n, k in zip(eq.names, keep) if k] + ineq.names)
+        owners = [(term, rows) for term, rows in eq.owners if term.contact_motion]
+        kept = [term.released(problem.state, eq.A[rows], eq.lower[rows]) for term, rows in owners]
+        one_sided = np.vstack([np.zeros((0, problem.n))] + [A for A, _ in kept])
+        floor = np.concatenate([np.zeros(0)] + [lower for _, lower in kept])
+        names = [f"{term.name}[not sinking {i}]" for (term, _), (_, lower) in zip(owners, kept) for i in range(lower.size)]
+        hard = Rows(np.vstack([eq.A[keep], ineq.A, one_sided]), np.concatenate([eq.lower[keep], ineq.lower, floor]),
+                    np.concatenate([eq.upper[keep], ineq.upper, np.full(floor.size, np.inf)]),
+                    [n for n, k in zip(eq.names, keep) if k] + ineq.names + names)
         motion = Rows(eq.A[mask], eq.lower[mask], eq.upper[mask], [n for n, m in zip(eq.names, mask) if m])
-        return self._fallback(problem, error, "_released", hard, int(keep.sum()), motion,
+        return self._fallback(problem, error, "release", hard, int(keep.sum()), motion,
                               "its contacts released", "release")
 
-    def _fallback(self, problem: Problem, error: Exception, workspace: str, hard: Rows, n_eq: int, given: Rows,
+    def _fallback(self, problem: Problem, error: Exception, policy: str, hard: Rows, n_eq: int, given: Rows,
                   done: str, what: str) -> Solution | None:
         """The weighted QP of a fallback: ``hard`` kept (its first ``n_eq`` rows equalities), the tasks'
         rows and the ``given`` rows in the objective, the latter weighted ``RELAX_WEIGHT`` times the
-        largest task weight (times 1 if every weight is below 1). Each fallback has its own back-end
-        workspace (``workspace``), so the regular QP's warm start is untouched."""
-        step = getattr(self, workspace)
+        largest task weight (times 1 if every weight is below 1). Each fallback ``policy`` has its own
+        back-end workspace, so the regular QP's warm start is untouched."""
+        step = self._fallbacks.get(policy)
         if step is None:
-            step = _WeightedStep(make_backend(self.backend, self.eps_abs))
-            setattr(self, workspace, step)
+            step = self._fallbacks[policy] = _WeightedStep(make_backend(self.backend, self.eps_abs))
         soft = problem.soft
         heavy = RELAX_WEIGHT * max(1.0, float(problem.objective.weights.max(initial=0.0)),
                                    float(soft.weights.max(initial=0.0)))
