@@ -211,17 +211,21 @@ def test_a_failed_lower_level_keeps_the_levels_above(huron_bent, caplog):
     assert np.allclose(solution.x, alone.x, atol=1e-8)
 
 
-def test_fallback_holds_the_previous_solution(huron_bent, caplog):
+@pytest.mark.parametrize("policy", ["previous", "release"])
+def test_fallback_holds_the_previous_solution(huron_bent, caplog, policy):
+    """The joints held still and 0.5 N m motors: nothing meets the rows. Released, the robot could
+    only drop through the floor as one body, which the released soles may not: held too."""
     stack, state, _ = standing_stack(huron_bent)
-    solver = WeightedQP(on_failure="previous")
+    solver = WeightedQP(on_failure=policy)
     good = solver.solve(stack.build(state))
     _hold_posture_with_weak_motors(stack, huron_bent, state)
     with caplog.at_level("WARNING", logger="wbc.solvers"):
         held = solver.solve(stack.build(state))
-    assert not held.ok and isinstance(held.error, InfeasibleError)
+    assert not held.ok and not held.relaxed and isinstance(held.error, InfeasibleError)
     assert np.array_equal(held.x, good.x)
     assert solver.failures == 1
     assert "holding the previous solution" in caplog.text
+    assert ("so did its release" in caplog.text) == (policy == "release")
 
 
 @pytest.mark.parametrize("solver_class", [WeightedQP, HierarchicalQP])
@@ -331,19 +335,6 @@ def test_released_fallback_lets_a_sole_lift_and_none_sink(huron_bent, caplog, so
     assert given and all(name.startswith("contact:") for name, _ in given)
     left, right = _normal_accelerations(huron_bent, state, released.qdd)
     assert left.min() > 1.0 and np.all(right > -1e-6) and right.max() < 0.1
-
-
-def test_released_fallback_holds_the_previous_solution_when_nothing_may_give(huron_bent, caplog):
-    """The joints held still and 0.5 N m motors: the robot could only drop through the floor as one
-    body, which the released soles may not, so the last solution is held."""
-    stack, state, _ = standing_stack(huron_bent)
-    solver = WeightedQP(on_failure="release")
-    good = solver.solve(stack.build(state))
-    _hold_posture_with_weak_motors(stack, huron_bent, state)
-    with caplog.at_level("WARNING", logger="wbc.solvers"):
-        held = solver.solve(stack.build(state))
-    assert not held.ok and not held.relaxed and np.array_equal(held.tau, good.tau)
-    assert "so did its release" in caplog.text and "holding the previous solution" in caplog.text
 
 
 @pytest.mark.parametrize("policy", ["relax", "release"])
