@@ -267,7 +267,7 @@ class StandingGains:
         solved again with the soles' motion released (on_failure ``"release"``, as the stepping
         controller's): on HURON's sweep it raises the robust maxima at ±22.5° from 160 to 180 N and at
         45° from 120 to 140 N (those pushes, which fell, survive with the feet rocking) and moves no
-        other cell; on Talos legs' (a first build, without the soles' floor) none."""
+        other cell; on Talos legs' none."""
         return cls(linear="capture", capture_gain=5.0, capture_speed=0.2, capture_momentum=True,
                    momentum_decay=5.0, sagittal_margin=0.01, lateral="capture", lateral_margin=0.01,
                    force_weight=1e-8, force_rate_weight=1e-4, weight_estimate_hz=0.5, min_corner_load=0.0075,
