@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from conftest import random_state
-from test_solvers import MU
+from test_solvers import MU, normal_accelerations
 from wbc.testing import check_solution, corners_can_produce
 from tasks import (ComTask, ForceRegularizationTask, PlanarContact, PointContact, PostureTask, TorqueLimits,
                    WrenchCone)
@@ -192,13 +192,7 @@ def test_released_rows_are_the_touching_points_normal_accelerations(huron_bent, 
     for contact, corners in ((sole, robot.corner_frames("left")), (point, [point.frame])):
         term, rows = next((t, r) for t, r in problem.equalities.owners if t.name == f"contact:{contact.name}")
         A, lower = term.released(state, problem.equalities.A[rows], problem.equalities.lower[rows])
-        normal = state.frame_placement(contact.frame_id).rotation[:, 2]
-        expected = []
-        for corner in corners:
-            fid = robot.frame_id(corner)
-            J, drift = state.frame_local(fid)
-            expected.append(normal @ (state.frame_placement(fid).rotation @ (J @ qdd + drift)[:3]))
-        assert np.allclose(A @ x - lower, expected, atol=1e-9)
+        assert np.allclose(A @ x - lower, normal_accelerations(robot, state, qdd, contact.frame, corners), atol=1e-9)
 
 
 def test_a_held_contact_is_pulled_back_to_where_it_began(huron_bent, rng):

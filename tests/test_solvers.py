@@ -300,16 +300,16 @@ def test_the_contact_motion_rows_are_the_rigid_contacts(huron_bent):
     assert mask.sum() == 12 and all(names[i].startswith("contact:") == mask[i] for i in range(problem.n_eq))
 
 
-def _normal_accelerations(robot, state, qdd):
-    """Each sole corner's acceleration along its sole's normal (world), from the corner frames."""
+def normal_accelerations(robot, state, qdd, contact_frame, points):
+    """The classical accelerations of the frames ``points`` along the normal (z axis, world) of
+    ``contact_frame``, from the points' own Jacobians and drifts."""
+    normal = state.frame_placement(robot.frame_id(contact_frame)).rotation[:, 2]
     out = []
-    for side in robot.feet:
-        normal = state.frame_placement(robot.frame_id(robot.foot(side).sole_frame)).rotation[:, 2]
-        for corner in robot.corner_frames(side):
-            fid = robot.frame_id(corner)
-            J, drift = state.frame_local(fid)
-            out.append(float(normal @ (state.frame_placement(fid).rotation @ (J @ qdd + drift)[:3])))
-    return np.array(out).reshape(len(robot.feet), -1)
+    for point in points:
+        fid = robot.frame_id(point)
+        J, drift = state.frame_local(fid)
+        out.append(float(normal @ (state.frame_placement(fid).rotation @ (J @ qdd + drift)[:3])))
+    return np.array(out)
 
 
 @pytest.mark.parametrize("solver_class", [WeightedQP, HierarchicalQP])
@@ -333,7 +333,8 @@ def test_released_fallback_lets_a_sole_lift_and_none_sink(huron_bent, caplog, so
     assert "contacts released (contact:" in caplog.text
     given = problem.violations(released.x, 1e-6)
     assert given and all(name.startswith("contact:") for name, _ in given)
-    left, right = _normal_accelerations(huron_bent, state, released.qdd)
+    left, right = (normal_accelerations(huron_bent, state, released.qdd, huron_bent.foot(side).sole_frame,
+                                        huron_bent.corner_frames(side)) for side in ("left", "right"))
     assert left.min() > 1.0 and np.all(right > -1e-6) and right.max() < 0.1
 
 

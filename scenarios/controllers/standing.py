@@ -113,9 +113,10 @@ class StandingGains:
     model's weight each corner of each sole carries at least (:class:`tasks.PlanarContact`'s
     ``f_min``; 0: none). :meth:`quiet` and :meth:`momentum_capture` set the last three.
     on_failure, what a control step whose QP fails does (:class:`wbc.solvers.base.Solver`'s
-    policies; the QP solvers', the null-space projection does not fail): ``"previous"`` holds the last torques, ``"release"`` solves the step again with the
-    soles' motion rows given up and the forces kept physical, ``"relax"`` with the inequalities
-    given up.
+    policies, for the QP solvers; the null-space projection does not fail): ``"previous"`` holds
+    the last torques, ``"release"`` solves the step again with the soles' motion rows given up but
+    for a floor under their corners, the forces kept in their cones, ``"relax"`` with the
+    inequalities given up.
     """
 
     linear: str = "sliding_mode"
